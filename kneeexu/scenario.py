@@ -1,0 +1,353 @@
+"""Scenario files: the only configuration path.
+
+A scenario is YAML read with ``yaml.safe_load``. ``extends: other.yaml`` (relative to the file)
+makes a variant: the variant holds only what changes; mappings merge key by key, anything else
+(numbers, strings, lists) replaces; a key set to ``null`` in a variant removes it (back to the
+default). The merged mapping is validated into frozen dataclasses (:mod:`kneeexu.scenario_schema`).
+
+Validation rules, from dataclass field types and metadata:
+- unknown keys, missing required keys, wrong types raise :class:`~kneeexu.errors.InputError`
+  naming the file, the key path (``contact.tibiofemoral.stiffness``) and what was expected;
+- ``metadata={"unit": "N/mm"}`` marks a quantity: a bare number is taken in internal units
+  (mm, t, s, N), a string ``"0.5 N*s/mm"`` is converted; a unit of another dimension is an error;
+- ``metadata={"positive": True}`` / ``{"nonnegative": True}`` / ``{"range": (lo, hi)}`` bound it;
+- ``metadata={"exists": True}`` on a ``Path`` resolves it against the scenario file's folder and
+  requires the file to exist;
+- a field typed with a :class:`LawChoice` subclass is a tagged block: ``law: <name>`` picks the
+  parameter dataclass from the family's registry; an unknown name lists the known ones.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import types
+import typing
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+
+from .errors import InputError
+from .units import parse_quantity
+
+_DELETE = object()
+
+
+# --------------------------------------------------------------------------- reading + extends
+def _read_yaml(path: Path) -> dict:
+    if not path.is_file():
+        raise InputError("scenario file not found", file=path, expected="an existing YAML file")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise InputError(f"not valid YAML{where}: {getattr(exc, 'problem', exc)}", file=path) from None
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise InputError("top level must be a mapping", file=path,
+                         expected="key: value pairs", got=type(data).__name__)
+    return data
+
+
+def _merge(base: dict, override: dict) -> dict:
+    out = dict(base)
+    for key, value in override.items():
+        if value is None:
+            out.pop(key, None)
+        elif isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def resolve_mapping(path: str | Path, _chain: tuple = ()) -> tuple[dict, dict[str, Path]]:
+    """Read ``path`` and everything it extends; return the merged mapping and, per top-level
+    key path, the file that last set it (for error messages)."""
+    path = Path(path).resolve()
+    if path in _chain:
+        cycle = " -> ".join(p.name for p in (*_chain, path))
+        raise InputError(f"'extends' makes a cycle: {cycle}", file=path, key="extends")
+    data = _read_yaml(path)
+    parent = data.pop("extends", None)
+    origins: dict[str, Path] = {}
+    if parent is not None:
+        if not isinstance(parent, str):
+            raise InputError("wrong type", file=path, key="extends",
+                             expected="a path to another scenario file", got=parent)
+        parent_path = (path.parent / parent)
+        if not parent_path.is_file():
+            raise InputError(f"extended scenario '{parent}' not found", file=path, key="extends",
+                             expected=f"an existing file relative to {path.parent}")
+        base, origins = resolve_mapping(parent_path, (*_chain, path))
+        data = _merge(base, data)
+    for key_path in _key_paths(_read_yaml(path)):
+        origins[key_path] = path
+    return data, origins
+
+
+def _key_paths(data: dict, prefix: str = "") -> list[str]:
+    out = []
+    for k, v in data.items():
+        kp = f"{prefix}{k}"
+        out.append(kp)
+        if isinstance(v, dict):
+            out.extend(_key_paths(v, kp + "."))
+    return out
+
+
+# --------------------------------------------------------------------------- validation engine
+class LawChoice:
+    """Marker base for a tagged block. Subclasses set ``family``, ``tag`` and ``registry()``.
+
+    ``{name: hertz, stiffness: ...}``: the ``tag`` key (``name`` unless changed) picks the
+    dataclass from ``registry()``; the other keys are that dataclass's fields.
+    """
+
+    family: str = "law"
+    tag: str = "name"
+
+    @classmethod
+    def registry(cls) -> dict[str, type]:
+        raise NotImplementedError
+
+
+@dataclasses.dataclass(frozen=True)
+class _Ctx:
+    file: Path
+    base_dir: Path
+    origins: dict
+
+    def file_for(self, key: str) -> Path:
+        parts = key.split(".")
+        for i in range(len(parts), 0, -1):
+            p = self.origins.get(".".join(parts[:i]))
+            if p is not None:
+                return p
+        return self.file
+
+
+def _fail(ctx: _Ctx, key: str, what: str, expected: str | None = None, got: Any = None):
+    raise InputError(what, file=ctx.file_for(key), key=key or None, expected=expected, got=got)
+
+
+def _type_name(tp) -> str:
+    origin = typing.get_origin(tp)
+    if origin is Literal:
+        return "one of " + ", ".join(repr(a) for a in typing.get_args(tp))
+    if dataclasses.is_dataclass(tp):
+        return "a mapping"
+    if origin in (tuple, list):
+        return "a list"
+    if origin is dict:
+        return "a mapping of names to entries"
+    return {float: "a number", int: "an integer", str: "a string", bool: "true or false",
+            Path: "a file path"}.get(tp, getattr(tp, "__name__", str(tp)))
+
+
+def _check_bounds(value: float, meta: dict, ctx: _Ctx, key: str, raw: Any):
+    if meta.get("positive") and not value > 0:
+        _fail(ctx, key, "must be positive", "a value > 0", raw)
+    if meta.get("nonnegative") and not value >= 0:
+        _fail(ctx, key, "must not be negative", "a value >= 0", raw)
+    if "range" in meta:
+        lo, hi = meta["range"]
+        if not (lo <= value <= hi):
+            _fail(ctx, key, "out of range", f"a value in [{lo}, {hi}]", raw)
+    if "range_open_hi" in meta:
+        lo, hi = meta["range_open_hi"]
+        if not (lo <= value < hi):
+            _fail(ctx, key, "out of range", f"a value in [{lo}, {hi})", raw)
+
+
+def _convert(tp, raw: Any, meta: dict, ctx: _Ctx, key: str):
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if raw is None:
+            return None
+        if len(args) == 1:
+            return _convert(args[0], raw, meta, ctx, key)
+        errors = []
+        for a in args:
+            try:
+                return _convert(a, raw, meta, ctx, key)
+            except InputError as exc:
+                errors.append(exc)
+        _fail(ctx, key, "wrong type", " or ".join(_type_name(a) for a in args), raw)
+    if raw is None:
+        _fail(ctx, key, "a value is required here", _type_name(tp))
+    if origin is Literal:
+        choices = typing.get_args(tp)
+        if raw not in choices:
+            hint = difflib.get_close_matches(str(raw), [str(c) for c in choices], n=1)
+            _fail(ctx, key, "unknown choice" + (f" (did you mean '{hint[0]}'?)" if hint else ""),
+                  _type_name(tp), raw)
+        return raw
+    if isinstance(tp, type) and issubclass(tp, LawChoice):
+        return _convert_law(tp, raw, ctx, key)
+    if dataclasses.is_dataclass(tp):
+        return build(tp, raw, ctx, key)
+    if origin is dict:
+        _, vt = typing.get_args(tp)
+        if not isinstance(raw, dict):
+            _fail(ctx, key, "wrong type", _type_name(tp), raw)
+        return types.MappingProxyType(
+            {str(k): _convert(vt, v, meta, ctx, f"{key}.{k}") for k, v in raw.items()})
+    if origin in (tuple, list):
+        args = typing.get_args(tp)
+        if not isinstance(raw, (list, tuple)):
+            _fail(ctx, key, "wrong type", _type_name(tp), raw)
+        if len(args) == 2 and args[1] is Ellipsis:
+            items = [_convert(args[0], v, meta, ctx, f"{key}[{i}]") for i, v in enumerate(raw)]
+        else:
+            if len(raw) != len(args):
+                _fail(ctx, key, f"wrong length {len(raw)}", f"a list of {len(args)} entries", raw)
+            items = [_convert(a, v, meta, ctx, f"{key}[{i}]") for i, (a, v) in enumerate(zip(args, raw))]
+        if "length" in meta and len(items) != meta["length"]:
+            _fail(ctx, key, f"wrong length {len(items)}", f"a list of {meta['length']} entries", raw)
+        return tuple(items)
+    if tp is bool:
+        if not isinstance(raw, bool):
+            _fail(ctx, key, "wrong type", "true or false", raw)
+        return raw
+    if tp is float:
+        if "unit" in meta:
+            value = parse_quantity(raw, meta["unit"], file=ctx.file_for(key), key=key)
+        elif isinstance(raw, (int, float)) and not isinstance(raw, bool):
+            value = float(raw)
+        else:
+            _fail(ctx, key, "wrong type", "a number", raw)
+        _check_bounds(value, meta, ctx, key, raw)
+        return value
+    if tp is int:
+        if not isinstance(raw, int) or isinstance(raw, bool):
+            _fail(ctx, key, "wrong type", "an integer", raw)
+        _check_bounds(raw, meta, ctx, key, raw)
+        return raw
+    if tp is str:
+        if not isinstance(raw, str):
+            _fail(ctx, key, "wrong type", "a string", raw)
+        return raw
+    if tp is Path:
+        if not isinstance(raw, str):
+            _fail(ctx, key, "wrong type", "a file path (string)", raw)
+        p = Path(raw).expanduser()
+        p = p if p.is_absolute() else (ctx.file_for(key).parent / p)
+        p = p.resolve()
+        if meta.get("exists") and not p.exists():
+            _fail(ctx, key, f"file not found: {p}", "an existing file (relative paths start at the "
+                  "scenario file's folder)", raw)
+        return p
+    raise TypeError(f"scenario schema uses unsupported type {tp!r} at {key}")
+
+
+def _convert_law(tp: type[LawChoice], raw: Any, ctx: _Ctx, key: str):
+    if not isinstance(raw, dict):
+        _fail(ctx, key, "wrong type", f"a mapping with 'law:' naming a {tp.family} law", raw)
+    registry = tp.registry()
+    name = raw.get(tp.tag)
+    if name is None:
+        _fail(ctx, f"{key}.{tp.tag}", "missing key", "one of " + ", ".join(sorted(registry)))
+    if name not in registry:
+        hint = difflib.get_close_matches(str(name), list(registry), n=1)
+        _fail(ctx, f"{key}.{tp.tag}", f"unknown {tp.family}"
+              + (f" (did you mean '{hint[0]}'?)" if hint else ""),
+              "one of " + ", ".join(sorted(registry)), name)
+    params = {k: v for k, v in raw.items() if k != tp.tag}
+    return build(registry[name], params, ctx, key)
+
+
+def build(cls, raw: Any, ctx: _Ctx, key: str = ""):
+    """Validate mapping ``raw`` into dataclass ``cls`` (recursively)."""
+    if not isinstance(raw, dict):
+        _fail(ctx, key, "wrong type", "a mapping", raw)
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    for k in raw:
+        if k not in fields:
+            hint = difflib.get_close_matches(str(k), list(fields), n=1)
+            kp = f"{key}.{k}" if key else str(k)
+            _fail(ctx, kp, "unknown key" + (f" (did you mean '{hint[0]}'?)" if hint else ""),
+                  "one of " + ", ".join(fields))
+    values = {}
+    for name, f in fields.items():
+        kp = f"{key}.{name}" if key else name
+        if name in raw:
+            values[name] = _convert(hints[name], raw[name], dict(f.metadata), ctx, kp)
+        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            _fail(ctx, kp, "missing key", _type_name(hints[name]))
+    try:
+        obj = cls(**values)
+    except InputError:
+        raise
+    except (ValueError, TypeError) as exc:
+        _fail(ctx, key, str(exc))
+    check = getattr(obj, "validate", None)
+    if callable(check):
+        try:
+            check()
+        except InputError as exc:
+            raise InputError(str(exc.args[0]) if exc.args else "invalid",
+                             file=ctx.file_for(key), key=key or None) from None
+    return obj
+
+
+def _tag_of(cls: type) -> tuple[str, str] | None:
+    stack = list(LawChoice.__subclasses__())
+    while stack:
+        choice = stack.pop()
+        stack.extend(choice.__subclasses__())
+        for name, member in choice.registry().items():
+            if member is cls:
+                return choice.tag, name
+    return None
+
+
+def to_plain(obj: Any) -> Any:
+    """A validated object back to plain YAML-able data (internal units, absolute paths)."""
+    if dataclasses.is_dataclass(obj):
+        out = {}
+        tagged = _tag_of(type(obj))
+        if tagged is not None:
+            out[tagged[0]] = tagged[1]
+        for f in dataclasses.fields(obj):
+            out[f.name] = to_plain(getattr(obj, f.name))
+        return out
+    if isinstance(obj, (dict, types.MappingProxyType)):
+        return {k: to_plain(v) for k, v in obj.items()}
+    if isinstance(obj, (tuple, list)):
+        return [to_plain(v) for v in obj]
+    if isinstance(obj, Path):
+        return str(obj)
+    if hasattr(obj, "tolist"):
+        return obj.tolist()
+    return obj
+
+
+# --------------------------------------------------------------------------- public entry points
+def load(path: str | Path, schema: type | None = None, overrides: dict | None = None):
+    """Read, resolve ``extends:``, apply ``overrides`` (a nested mapping) and validate."""
+    from .scenario_schema import Scenario
+
+    path = Path(path).resolve()
+    data, origins = resolve_mapping(path)
+    if overrides:
+        data = _merge(data, overrides)
+    ctx = _Ctx(file=path, base_dir=path.parent, origins=origins)
+    scenario = build(schema or Scenario, data, ctx)
+    return scenario
+
+
+def write_resolved(scenario: Any, run_dir: str | Path, source: str | Path | None = None) -> Path:
+    """Write the fully resolved scenario (internal units, absolute paths) into ``run_dir``."""
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    out = run_dir / "scenario.resolved.yaml"
+    header = ("# Resolved scenario: every value in internal units (mm, t, s, N, rad)\n"
+              + (f"# from {source}\n" if source else ""))
+    out.write_text(header + yaml.safe_dump(to_plain(scenario), sort_keys=False))
+    return out

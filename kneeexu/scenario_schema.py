@@ -1,0 +1,99 @@
+"""What a scenario file may say: frozen dataclasses validated by :mod:`kneeexu.scenario`.
+
+Quantities are in internal units (mm, t, s, N, rad) once validated; a scenario may write them as
+``"0.5 N*s/mm"`` or ``"10 deg"``. Field metadata carries the internal unit and bounds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Literal, Optional
+
+from .scenario import LawChoice
+
+
+def _q(unit: str, **bounds) -> dict:
+    return {"unit": unit, **bounds}
+
+
+class ContactLaw(LawChoice):
+    """``law: {name: hertz | elastic_foundation, ...parameters}``."""
+
+    family = "contact law"
+
+    @classmethod
+    def registry(cls):
+        from .tissues.elastic_foundation import ElasticFoundationParams
+        from .tissues.hertz_contact import HertzParams
+
+        return {"hertz": HertzParams, "elastic_foundation": ElasticFoundationParams}
+
+
+@dataclass(frozen=True)
+class ContactPair:
+    """One contact between a surface (its SDF is built) and the points of another surface."""
+
+    sdf_surface: str  # mesh role in the knee geometry, e.g. "femur_cartilage"
+    point_surface: str  # e.g. "tibia_cartilage_medial"
+    mode: Literal["patch", "element", "elastic_foundation"]
+    law: ContactLaw
+    enabled: bool = True
+
+
+@dataclass(frozen=True)
+class Bundle:
+    """One ligament bundle of the Blankevoort 1991 law."""
+
+    stiffness: float = field(metadata=_q("N", positive=True))
+    # Zero-load length: explicit, or from the imaging length and a reference strain
+    # (l0 = L_imaging / (1 + reference_strain)); calibration later replaces either.
+    l0: Optional[float] = field(default=None, metadata=_q("mm", positive=True))
+    reference_strain: float = field(default=0.0, metadata={"range": (-0.5, 0.5)})
+
+
+@dataclass(frozen=True)
+class Ligaments:
+    law: Literal["blankevoort1991"] = "blankevoort1991"
+    transition_strain: float = field(default=0.03, metadata={"positive": True})
+    damping_lengthening: float = field(default=0.5, metadata=_q("N*s/mm", nonnegative=True))
+    damping_shortening: float = field(default=0.01, metadata=_q("N*s/mm", nonnegative=True))
+    bundles: dict[str, Bundle] = field(default_factory=lambda: MappingProxyType({}))
+
+
+@dataclass(frozen=True)
+class Geometry:
+    knee: Literal["default", "lenhart2015"] = "default"
+    # The Lenhart knee has no femoral cartilage mesh: it is built from the subchondral bone.
+    femoral_cartilage_thickness: float = field(default=2.0, metadata=_q("mm", positive=True))
+    sdf_spacing: float = field(default=0.5, metadata=_q("mm", positive=True))
+    sdf_margin: float = field(default=3.0, metadata=_q("mm", positive=True))
+
+
+class Experiment(LawChoice):
+    """``experiment: {kind: <name>, ...}``."""
+
+    family = "experiment kind"
+    tag = "kind"
+
+    @classmethod
+    def registry(cls):
+        return {"contact_check": ContactCheck}
+
+
+@dataclass(frozen=True)
+class ContactCheck:
+    """Push the tibia onto the fixed femur along the femoral axis and record contact forces."""
+
+    approach: tuple[float, ...] = field(default=(0.0, 0.25, 0.5, 0.75, 1.0), metadata=_q("mm"))
+    flexion_angles: tuple[float, ...] = field(default=(0.0,), metadata=_q("rad"))
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str = ""
+    geometry: Geometry = field(default_factory=Geometry)
+    ligaments: Ligaments = field(default_factory=Ligaments)
+    contacts: dict[str, ContactPair] = field(default_factory=lambda: MappingProxyType({}))
+    experiment: Optional[Experiment] = None
