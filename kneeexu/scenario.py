@@ -274,16 +274,37 @@ def build(cls, raw: Any, ctx: _Ctx, key: str = ""):
             _fail(ctx, kp, "unknown key" + (f" (did you mean '{hint[0]}'?)" if hint else ""),
                   "one of " + ", ".join(fields))
     values = {}
-    for name, f in fields.items():
+    # Fields whose unit names another field ("N/mm^{exponent}") are read after the others.
+    ordered = sorted(fields.items(), key=lambda kv: "{" in str(kv[1].metadata.get("unit", "")))
+    for name, f in ordered:
         kp = f"{key}.{name}" if key else name
+        meta = dict(f.metadata)
+        if "{" in str(meta.get("unit", "")):
+            known = {k: v for k, v in values.items()}
+            for other in fields.values():
+                if other.name not in known and other.default is not dataclasses.MISSING:
+                    known[other.name] = other.default
+            try:
+                meta["unit"] = meta["unit"].format(**{k: repr(v) if isinstance(v, float) else v
+                                                      for k, v in known.items()})
+            except KeyError as exc:
+                _fail(ctx, kp, f"its unit depends on key {exc} which is missing")
         if name in raw:
-            values[name] = _convert(hints[name], raw[name], dict(f.metadata), ctx, kp)
+            values[name] = _convert(hints[name], raw[name], meta, ctx, kp)
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             _fail(ctx, kp, "missing key", _type_name(hints[name]))
     try:
         obj = cls(**values)
-    except InputError:
-        raise
+    except InputError as exc:
+        # A dataclass's own check knows the field, not the file: add the file and key path.
+        if exc.file is not None:
+            raise
+        sub = f"{key}.{exc.key}" if key and exc.key else (exc.key or key)
+        what = str(exc).split(" (expected ")[0]
+        if exc.key and what.startswith(f"key '{exc.key}': "):
+            what = what[len(f"key '{exc.key}': "):]
+        raise InputError(what, file=ctx.file_for(sub), key=sub or None, expected=exc.expected,
+                         got=exc.got) from None
     except (ValueError, TypeError) as exc:
         _fail(ctx, key, str(exc))
     check = getattr(obj, "validate", None)

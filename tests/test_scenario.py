@@ -141,3 +141,30 @@ def test_angles_in_degrees(tmp_path):
     plain = scenario.to_plain(s)
     assert plain["experiment"]["kind"] == "contact_check"
     assert yaml.safe_load(yaml.safe_dump(plain)) == plain
+
+
+def test_contact_law_block_with_exponent_dependent_unit(tmp_path):
+    p = write(tmp_path, "c.yaml", """
+        name: c
+        contacts:
+          tf_medial:
+            sdf_surface: femur_cartilage
+            point_surface: tibia_cartilage_medial
+            mode: patch
+            law: {name: hertz, stiffness: 327 N/mm^2.07, exponent: 2.07, damping_max: 5 N*s/mm}
+    """)
+    s = scenario.load(p)
+    law = s.contacts["tf_medial"].law
+    assert (law.stiffness, law.exponent, law.damping_max) == (327.0, 2.07, 5.0)
+    # the same stiffness per metre^n converts by 1000^-n
+    p2 = write(tmp_path, "c2.yaml", p.read_text().replace("327 N/mm^2.07", "327 N/m^2.07"))
+    assert scenario.load(p2).contacts["tf_medial"].law.stiffness == pytest.approx(327 * 1000 ** -2.07)
+    p3 = write(tmp_path, "c3.yaml", p.read_text().replace("327 N/mm^2.07", "327 N/mm^2"))
+    with pytest.raises(InputError, match="unit mismatch"):
+        scenario.load(p3)
+    p4 = write(tmp_path, "c4.yaml", p.read_text().replace("name: hertz", "name: hurtz"))
+    with pytest.raises(InputError, match=r"contacts.tf_medial.law.name.*unknown contact law.*hertz"):
+        scenario.load(p4)
+    p5 = write(tmp_path, "c5.yaml", p.read_text().replace("exponent: 2.07", "exponent: 0.5"))
+    with pytest.raises(InputError, match=r"key 'contacts.tf_medial.law.exponent'"):
+        scenario.load(p5)

@@ -1,0 +1,980 @@
+"""OpenSim 4 model (``.osim``) and marker set (``MarkerSet`` XML) import, in internal units.
+
+OpenSim stores metres, kilograms, newtons and radians. Everything is converted here, once:
+lengths m → mm (×1000), mass kg → t (×1e-3), inertia kg·m² → t·mm² (×1e3), pressure Pa → MPa,
+gravity m/s² → mm/s². Dimensionless values (strains, scale factors, angles in rad) and forces (N),
+including ligament stiffness in N per unit strain, keep their values.
+
+What is read: bodies (mass, centre of mass, inertia, meshes), joints (both frames resolved through
+``PhysicalOffsetFrame`` sockets into the owning body, coordinates, ``CustomJoint`` spatial
+transforms), markers, ``Blankevoort1991Ligament`` strands, muscles (any force with a
+``GeometryPath`` and ``max_isometric_force``), wrap objects, contact meshes and
+``Smith2018ArticularContactForce`` pairs. Whatever cannot be represented (conditional and moving
+path points, spline or other non-linear joint functions, constraints, other force types, other
+contact geometry) is listed in :attr:`OsimModel.unsupported`, never silently dropped.
+
+Positions and orientations of points, frames, meshes and wrap objects are given in the frame of
+the body that carries them (a chain of offset frames is composed); orientations are OpenSim's
+body-fixed X-Y-Z Euler angles (R = Rx·Ry·Rz), in rad. Mesh files keep their own vertex units
+(OpenSim meshes are in metres): scale them on loading.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from ..errors import InputError
+from ..units import parse_unit
+
+_LENGTH = parse_unit("m").factor
+_MASS = parse_unit("kg").factor
+_INERTIA = parse_unit("kg*m^2").factor
+_PRESSURE = parse_unit("Pa").factor
+
+# OpenSim's own defaults, used where a file leaves a property out (OpenSim omits defaults).
+_LIGAMENT_TRANSITION_STRAIN = 0.06
+_LIGAMENT_DAMPING = 0.003  # N·s per unit strain
+_MUSCLE_DEFAULTS = {"max_isometric_force": 1000.0, "optimal_fiber_length": 0.1,
+                    "tendon_slack_length": 0.2, "pennation_angle_at_optimal": 0.0}
+_COORDINATE_RANGE = (-10.0, 10.0)
+
+# Coordinate motion of the joint types whose coordinates have a fixed meaning, in order.
+_R, _T = "rotational", "translational"
+_JOINT_MOTIONS = {
+    "WeldJoint": (), "PinJoint": (_R,), "SliderJoint": (_T,), "UniversalJoint": (_R, _R),
+    "BallJoint": (_R,) * 3, "GimbalJoint": (_R,) * 3, "EllipsoidJoint": (_R,) * 3,
+    "FreeJoint": (_R,) * 3 + (_T,) * 3, "PlanarJoint": (_R, _T, _T),
+    "ScapulothoracicJoint": (_R,) * 4,
+}
+_FIXED_POINT = "PathPoint"
+_FRAME_TAGS = ("Ground", "Body", "PhysicalOffsetFrame")
+_MESH_CONTACT_TAGS = ("Smith2018ContactMesh", "ContactMesh")
+_METRE_NAMES = ("m", "meter", "meters", "metre", "metres")
+
+
+def _frozen(values) -> np.ndarray:
+    a = np.array(values, dtype=float)
+    a.flags.writeable = False
+    return a
+
+
+def rotation_xyz(angles) -> np.ndarray:
+    """Rotation matrix of OpenSim's body-fixed X-Y-Z Euler angles [rad]: R = Rx(a)·Ry(b)·Rz(c)."""
+    a, b, c = angles
+    ca, sa, cb, sb, cc, sc = math.cos(a), math.sin(a), math.cos(b), math.sin(b), math.cos(c), math.sin(c)
+    rx = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]])
+    ry = np.array([[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]])
+    rz = np.array([[cc, -sc, 0], [sc, cc, 0], [0, 0, 1]])
+    return rx @ ry @ rz
+
+
+def angles_xyz(r) -> np.ndarray:
+    """Body-fixed X-Y-Z Euler angles [rad] of a rotation matrix (inverse of :func:`rotation_xyz`)."""
+    b = math.asin(max(-1.0, min(1.0, r[0, 2])))
+    if abs(r[0, 2]) > 1.0 - 1e-12:  # gimbal lock: only a ± c is defined, put it all in a
+        return np.array([math.atan2(r[2, 1], r[1, 1]), b, 0.0])
+    return np.array([math.atan2(-r[1, 2], r[2, 2]), b, math.atan2(-r[0, 1], r[0, 0])])
+
+
+# ----------------------------------------------------------------------------------------------
+# The imported description
+# ----------------------------------------------------------------------------------------------
+
+class Unsupported(NamedTuple):
+    """Something in the file the importer cannot represent.
+
+    ``owner`` is the component it belongs to (muscle, ligament, joint, or the set); ``location``
+    is a path point's static location [mm, in its body] where the file gives one, else None.
+    """
+
+    owner: str
+    name: str
+    type: str
+    location: np.ndarray | None = None
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """A display mesh: file name as written, dimensionless ``scale_factors`` (3,), placement of
+    the mesh frame in the carrying body: ``translation`` [mm], ``orientation`` [rad, XYZ]."""
+
+    name: str
+    mesh_file: str
+    scale_factors: np.ndarray
+    frame: str
+    translation: np.ndarray
+    orientation: np.ndarray
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body: ``mass`` [t], ``mass_center`` [mm] (3,) in the body frame, ``inertia``
+    [t·mm²] (3×3) about the centre of mass in body axes (OpenSim's Ixx Iyy Izz Ixy Ixz Iyz)."""
+
+    name: str
+    mass: float
+    mass_center: np.ndarray
+    inertia: np.ndarray
+    meshes: tuple[Mesh, ...]
+
+
+@dataclass(frozen=True)
+class JointFrame:
+    """A joint's parent or child frame: the frame path as resolved, the body carrying it
+    (``"ground"`` for the ground) and its pose in that body: ``translation`` [mm],
+    ``orientation`` [rad, XYZ]."""
+
+    frame: str
+    body: str
+    translation: np.ndarray
+    orientation: np.ndarray
+
+
+@dataclass(frozen=True)
+class Coordinate:
+    """A generalised coordinate. ``motion_type`` follows OpenSim: "rotational" (values in rad),
+    "translational" (mm); "coupled" (drives axes only through scaled or non-linear functions),
+    "undefined" (drives no axis) and "unknown" (joint type not known here) keep file values."""
+
+    name: str
+    motion_type: str
+    default_value: float
+    range: tuple[float, float]
+    locked: bool
+    clamped: bool
+    prescribed: bool
+
+
+@dataclass(frozen=True)
+class AxisFunction:
+    """The function of a ``TransformAxis`` in internal units: axis value = slope·q + intercept.
+
+    ``type`` is the file's function type ("Constant", "LinearFunction",
+    "MultiplierFunction(Constant)", "SimmSpline"...). Only constants and linear functions (also
+    scaled by a ``MultiplierFunction``) are ``supported``; for the others ``slope`` and
+    ``intercept`` are NaN, and spline knots, if any, are kept in ``x`` (coordinate) and ``y``
+    (axis value), converted like the coordinate and the axis.
+    """
+
+    type: str
+    supported: bool
+    slope: float
+    intercept: float
+    x: np.ndarray | None = None
+    y: np.ndarray | None = None
+
+    def value(self, q: float = 0.0) -> float:
+        """Axis rotation [rad] or translation [mm] at coordinate value ``q`` (internal units)."""
+        if not self.supported:
+            raise InputError(f"transform axis function '{self.type}' is not supported",
+                             expected="Constant or LinearFunction")
+        return self.slope * q + self.intercept
+
+
+@dataclass(frozen=True)
+class TransformAxis:
+    """One of a ``CustomJoint``'s six axes (rotation1-3, translation1-3), ``axis`` (3,) in the
+    parent frame as OpenSim defines it, driven by ``coordinates`` through ``function``."""
+
+    name: str
+    axis: np.ndarray
+    coordinates: tuple[str, ...]
+    function: AxisFunction
+
+    @property
+    def is_rotation(self) -> bool:
+        return self.name.startswith("rotation")
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A joint of OpenSim ``type``; ``spatial_transform`` is empty except for a CustomJoint."""
+
+    name: str
+    type: str
+    parent: JointFrame
+    child: JointFrame
+    coordinates: tuple[Coordinate, ...]
+    spatial_transform: tuple[TransformAxis, ...] = ()
+
+
+@dataclass(frozen=True)
+class PathPoint:
+    """A path point on ``body``, ``location`` [mm] in the body frame. Only ``type`` "PathPoint"
+    is fixed; conditional and moving points keep their static location if the file has one
+    (else None) and are also listed in :attr:`OsimModel.unsupported`."""
+
+    name: str
+    type: str
+    body: str
+    location: np.ndarray | None
+    frame: str
+
+    @property
+    def fixed(self) -> bool:
+        return self.type == _FIXED_POINT
+
+
+@dataclass(frozen=True)
+class GeometryPath:
+    """Points from origin to insertion, and the names of the wrap objects the path wraps over."""
+
+    points: tuple[PathPoint, ...]
+    wraps: tuple[str, ...] = ()
+
+    @property
+    def fixed(self) -> bool:
+        return all(p.fixed for p in self.points)
+
+
+@dataclass(frozen=True)
+class Ligament:
+    """A ``Blankevoort1991Ligament`` strand.
+
+    ``linear_stiffness`` [N] force per unit strain; ``slack_length`` [mm];
+    ``transition_strain`` [-] is OpenSim's: the strain where the quadratic toe ends, which is
+    2·ε₁ of the Blankevoort law (see :attr:`eps1`); ``damping_coefficient`` [N·s] is OpenSim's,
+    normalised by the slack length: F_d = c·ε̇ with ε̇ = l̇/l₀, acting only while taut and
+    lengthening (see :attr:`damping_per_length`). Absent values are OpenSim's defaults (0.06,
+    0.003 N·s).
+    """
+
+    name: str
+    path: GeometryPath
+    linear_stiffness: float
+    slack_length: float
+    transition_strain: float = _LIGAMENT_TRANSITION_STRAIN
+    damping_coefficient: float = _LIGAMENT_DAMPING
+    applies_force: bool = True
+
+    @property
+    def eps1(self) -> float:
+        """ε₁ of the Blankevoort law [-]: half of OpenSim's transition strain."""
+        return self.transition_strain / 2.0
+
+    @property
+    def stiffness_per_length(self) -> float:
+        """Linear-region stiffness as force per lengthening [N/mm]: k / l₀."""
+        return self.linear_stiffness / self.slack_length
+
+    @property
+    def damping_per_length(self) -> float:
+        """Damping as force per lengthening speed [N·s/mm]: c / l₀."""
+        return self.damping_coefficient / self.slack_length
+
+
+@dataclass(frozen=True)
+class Muscle:
+    """A muscle: ``max_isometric_force`` [N], ``optimal_fiber_length`` and
+    ``tendon_slack_length`` [mm], ``pennation_angle_at_optimal`` [rad]. Absent values are
+    OpenSim's Muscle defaults (1000 N, 100 mm, 200 mm, 0)."""
+
+    name: str
+    type: str
+    max_isometric_force: float
+    optimal_fiber_length: float
+    tendon_slack_length: float
+    pennation_angle_at_optimal: float
+    path: GeometryPath
+    applies_force: bool = True
+
+
+@dataclass(frozen=True)
+class Marker:
+    """A marker on ``body`` at ``location`` [mm] in the body frame; ``frame`` as written."""
+
+    name: str
+    body: str
+    location: np.ndarray
+    frame: str
+    fixed: bool = False
+
+
+@dataclass(frozen=True)
+class WrapObject:
+    """A wrap surface on ``body``: pose ``translation`` [mm], ``orientation`` [rad, XYZ] in the
+    body, and its sizes in mm: ``dimensions`` (ellipsoid semi-axes, 3,), ``radius``, ``length``,
+    ``inner_radius``, ``outer_radius``, whichever its type has."""
+
+    name: str
+    type: str
+    body: str
+    translation: np.ndarray
+    orientation: np.ndarray
+    quadrant: str
+    active: bool
+    sizes: dict
+
+
+@dataclass(frozen=True)
+class ContactMesh:
+    """A contact mesh on ``body`` (pose in the body: ``translation`` [mm], ``orientation`` [rad]).
+
+    For ``Smith2018ContactMesh``: ``mesh_back_file`` (the bone under the cartilage),
+    ``elastic_modulus`` [MPa], ``poissons_ratio`` [-], ``thickness``, ``min_thickness``,
+    ``max_thickness`` [mm]; None where the type has no such property.
+    """
+
+    name: str
+    type: str
+    mesh_file: str
+    body: str
+    frame: str
+    translation: np.ndarray
+    orientation: np.ndarray
+    scale_factors: np.ndarray
+    mesh_back_file: str | None = None
+    elastic_modulus: float | None = None
+    poissons_ratio: float | None = None
+    thickness: float | None = None
+    use_variable_thickness: bool | None = None
+    min_thickness: float | None = None
+    max_thickness: float | None = None
+
+
+@dataclass(frozen=True)
+class ContactForce:
+    """A ``Smith2018ArticularContactForce`` between two contact meshes (by name); proximities
+    [mm]."""
+
+    name: str
+    type: str
+    casting_mesh: str
+    target_mesh: str
+    min_proximity: float
+    max_proximity: float
+    elastic_foundation_formulation: str
+    use_lumped_contact_model: bool
+    applies_force: bool = True
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A physical frame of the model: its path, type, the resolved parent frame path (None for
+    bodies and the ground) and its offset in that parent: ``translation`` [mm],
+    ``orientation`` [rad, XYZ]."""
+
+    path: str
+    type: str
+    parent: str | None
+    translation: np.ndarray
+    orientation: np.ndarray
+
+
+@dataclass(frozen=True)
+class OsimModel:
+    """An OpenSim model in internal units. ``gravity`` [mm/s²] (3,) in ground."""
+
+    name: str
+    file: str
+    gravity: np.ndarray
+    bodies: dict[str, Body]
+    joints: dict[str, Joint]
+    markers: dict[str, Marker]
+    ligaments: tuple[Ligament, ...]
+    muscles: tuple[Muscle, ...]
+    contact_meshes: tuple[ContactMesh, ...]
+    contact_forces: tuple[ContactForce, ...]
+    wrap_objects: dict[str, WrapObject]
+    ground_meshes: tuple[Mesh, ...]
+    frames: dict[str, Frame]
+    unsupported: tuple[Unsupported, ...]
+
+    def ligaments_by_prefix(self, prefix: str) -> tuple[Ligament, ...]:
+        return tuple(lig for lig in self.ligaments if lig.name.startswith(prefix))
+
+    def ligament(self, name: str) -> Ligament:
+        return self._named(self.ligaments, name, "ligament")
+
+    def muscle(self, name: str) -> Muscle:
+        return self._named(self.muscles, name, "muscle")
+
+    @property
+    def coordinates(self) -> dict[str, Coordinate]:
+        return {c.name: c for j in self.joints.values() for c in j.coordinates}
+
+    @property
+    def unsupported_path_points(self) -> tuple[Unsupported, ...]:
+        return tuple(u for u in self.unsupported if u.type.endswith("PathPoint"))
+
+    def body_of_frame(self, frame_path: str) -> str:
+        """Name of the body (or "ground") carrying a frame given by path or by body name."""
+        return self.frame_in_body(frame_path)[0]
+
+    def frame_in_body(self, frame_path: str) -> tuple[str, np.ndarray, np.ndarray]:
+        """(body, R, t) of a frame: p_body = R·p_frame + t, t in mm."""
+        path = frame_path if frame_path.startswith("/") else self._path_of_name(frame_path)
+        if path not in self.frames:
+            raise InputError(f"no frame '{frame_path}' in the model", file=self.file,
+                             expected="a frame path such as /bodyset/femur_r or a body name")
+        rot, trans = np.eye(3), np.zeros(3)
+        for _ in range(len(self.frames)):
+            if self.frames[path].parent is None:
+                break
+            f = self.frames[path]
+            r_f = rotation_xyz(f.orientation)
+            rot, trans = r_f @ rot, r_f @ trans + f.translation
+            path = f.parent
+        return path.rsplit("/", 1)[-1], rot, trans
+
+    def _path_of_name(self, name: str) -> str:
+        return "/ground" if name == "ground" else f"/bodyset/{name}"
+
+    def _named(self, items, name, what):
+        for item in items:
+            if item.name == name:
+                return item
+        raise InputError(f"no {what} named '{name}' in the model", file=self.file,
+                         expected=f"one of {', '.join(i.name for i in items)}")
+
+
+# ----------------------------------------------------------------------------------------------
+# Reading
+# ----------------------------------------------------------------------------------------------
+
+def _load_root(path) -> tuple[str, ET.Element]:
+    file = str(path)
+    p = Path(path)
+    if not p.is_file():
+        raise InputError("file not found", file=file, expected="an existing OpenSim XML file")
+    try:
+        return file, ET.parse(p).getroot()
+    except ET.ParseError as exc:
+        line, col = exc.position
+        raise InputError(f"not well-formed XML at line {line}, column {col}", file=file,
+                         expected="an OpenSim XML document", got=str(exc)) from None
+
+
+class _Reader:
+    """One pass over a Model element; remembers parents and component paths for messages."""
+
+    def __init__(self, file: str, model: ET.Element):
+        self.file = file
+        self.model = model
+        self.parent = {c: p for p in model.iter() for c in p}
+        self.comp_path: dict[ET.Element, str] = {}
+        self._assign_paths(model, "")
+        self.unsupported: list[Unsupported] = []
+        self.frames = self._read_frames()
+        self._body_cache: dict[str, tuple[str, np.ndarray, np.ndarray, np.ndarray]] = {}
+
+    # --- element helpers -----------------------------------------------------------------------
+
+    def _assign_paths(self, el, path):
+        for child in el:
+            name = child.get("name")
+            if name is None and el is self.model and child.tag.endswith("Set"):
+                name = child.tag.lower()  # OpenSim's default set names: bodyset, jointset...
+            child_path = f"{path}/{name}" if name else path
+            self.comp_path[child] = child_path
+            self._assign_paths(child, child_path)
+
+    def where(self, el, child: str | None = None) -> str:
+        """XML element path below Model, e.g. ``ForceSet/objects/Blankevoort1991Ligament[name=X]``."""
+        parts = []
+        while el is not None and el is not self.model:
+            name = el.get("name")
+            qualify = name is not None and not el.tag.endswith("Set")
+            parts.append(f"{el.tag}[name={name}]" if qualify else el.tag)
+            el = self.parent.get(el)
+        where = "/".join(reversed(parts))
+        return f"{where}/{child}" if child else where
+
+    def error(self, what, el, child=None, expected=None, got=None):
+        return InputError(what, file=self.file, key=self.where(el, child), expected=expected, got=got)
+
+    def text(self, el, tag, default=None):
+        c = el.find(tag)
+        if c is None or c.text is None or not c.text.strip():
+            return default
+        return c.text.strip()
+
+    def numbers(self, el, tag, n, default=None, required=False):
+        raw = self.text(el, tag)
+        if raw is None:
+            if required:
+                raise self.error(f"missing <{tag}>", el, tag, expected=f"{n} number(s)")
+            return default
+        try:
+            values = [float(v) for v in raw.split()]
+        except ValueError:
+            values = []
+        if len(values) != n:
+            raise self.error(f"cannot read <{tag}>", el, tag, expected=f"{n} number(s)", got=raw)
+        return values
+
+    def number(self, el, tag, default=None, required=False):
+        v = self.numbers(el, tag, 1, None, required)
+        return default if v is None else v[0]
+
+    def flag(self, el, tag, default):
+        raw = self.text(el, tag)
+        if raw is None:
+            return default
+        if raw.lower() not in ("true", "false"):
+            raise self.error(f"cannot read <{tag}>", el, tag, expected="true or false", got=raw)
+        return raw.lower() == "true"
+
+    def objects(self, set_tag):
+        """Children of ``<Model>/<set_tag>/objects`` (empty if absent)."""
+        s = self.model.find(set_tag)
+        objs = None if s is None else s.find("objects")
+        return [] if objs is None else list(objs)
+
+    # --- frames --------------------------------------------------------------------------------
+
+    def resolve(self, owner: ET.Element, socket: str, default: str | None = None) -> str:
+        """Path of the frame named by ``owner``'s socket (relative paths start at ``owner``)."""
+        raw = self.text(owner, socket, default)
+        if raw is None:
+            raise self.error(f"missing <{socket}>", owner, socket,
+                             expected="a frame path such as /bodyset/femur_r (OpenSim 4 format; "
+                                      "re-save older models with OpenSim 4)")
+        parts = [] if raw.startswith("/") else self.comp_path[owner].split("/")
+        for seg in raw.split("/"):
+            if seg == "..":
+                if parts:
+                    parts.pop()
+            elif seg not in ("", "."):
+                parts.append(seg)
+        path = "/" + "/".join(p for p in parts if p)
+        if path in self.frames:
+            return path
+        # Files written by hand or by converters sometimes name a frame without its owner.
+        last = raw.rstrip("/").rsplit("/", 1)[-1]
+        same = [p for p in self.frames if p.rsplit("/", 1)[-1] == last]
+        if len(same) == 1:
+            return same[0]
+        raise self.error(f"socket '{raw}' names no single frame of the model", owner, socket,
+                         expected="the path of a Body, the Ground or a PhysicalOffsetFrame",
+                         got=raw)
+
+    def _read_frames(self) -> dict[str, Frame]:
+        elements = [e for e in self.model.iter() if e.tag in _FRAME_TAGS]
+        # Sockets may name frames defined further down the file: know all paths first.
+        self.frames = {self.comp_path[e]: None for e in elements}
+        frames = {}
+        for e in elements:
+            path = self.comp_path[e]
+            if e.tag == "PhysicalOffsetFrame":
+                parent = self.resolve(e, "socket_parent")
+                t = self.numbers(e, "translation", 3, [0.0, 0.0, 0.0])
+                o = self.numbers(e, "orientation", 3, [0.0, 0.0, 0.0])
+            else:
+                parent, t, o = None, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
+            frames[path] = Frame(path, e.tag, parent, _frozen(np.multiply(t, _LENGTH)), _frozen(o))
+        return frames
+
+    def in_body(self, frame_path: str, chain: tuple[str, ...] = ()):
+        """(body, R, t [mm], XYZ angles) of a frame in its body; angles exact for one offset."""
+        if frame_path in self._body_cache:
+            return self._body_cache[frame_path]
+        if frame_path in chain:
+            raise InputError("offset frames form a cycle", file=self.file,
+                             key=" -> ".join(chain + (frame_path,)),
+                             expected="offset frames that end at a body or the ground")
+        f = self.frames[frame_path]
+        if f.parent is None:
+            out = (frame_path.rsplit("/", 1)[-1], np.eye(3), np.zeros(3), np.zeros(3))
+        else:
+            body, r_p, t_p, _ = self.in_body(f.parent, chain + (frame_path,))
+            r_f = rotation_xyz(f.orientation)
+            rot, trans = r_p @ r_f, r_p @ f.translation + t_p
+            angles = f.orientation if self.frames[f.parent].parent is None else angles_xyz(rot)
+            out = (body, rot, trans, np.asarray(angles))
+        self._body_cache[frame_path] = out
+        return out
+
+    def place(self, frame_path, translation, orientation=(0.0, 0.0, 0.0)):
+        """A pose given in a frame → (body, translation [mm], XYZ angles) in the body."""
+        body, rot, trans, angles = self.in_body(frame_path)
+        t = rot @ np.asarray(translation, dtype=float) + trans
+        if not any(orientation):
+            return body, _frozen(t), _frozen(angles)
+        if self.frames[frame_path].parent is None:
+            return body, _frozen(t), _frozen(orientation)
+        return body, _frozen(t), _frozen(angles_xyz(rot @ rotation_xyz(orientation)))
+
+    # --- bodies --------------------------------------------------------------------------------
+
+    def meshes(self) -> dict[str, list[Mesh]]:
+        by_body: dict[str, list[Mesh]] = {}
+        for m in self.model.iter("Mesh"):
+            frame = self.resolve(m, "socket_frame", "..")
+            body, t, o = self.place(frame, [0.0, 0.0, 0.0])
+            scale = self.numbers(m, "scale_factors", 3, [1.0, 1.0, 1.0])
+            mesh = Mesh(m.get("name", ""), self.text(m, "mesh_file", ""), _frozen(scale), frame, t, o)
+            by_body.setdefault(body, []).append(mesh)
+        return by_body
+
+    def bodies(self, meshes) -> dict[str, Body]:
+        bodies = {}
+        for e in self.objects("BodySet"):
+            if e.tag != "Body":
+                continue
+            name = e.get("name")
+            if name in bodies:
+                raise self.error(f"duplicate body name '{name}'", e, expected="unique body names")
+            mass = self.number(e, "mass", required=True)
+            com = self.numbers(e, "mass_center", 3, [0.0, 0.0, 0.0])
+            ixx, iyy, izz, ixy, ixz, iyz = self.numbers(e, "inertia", 6, [0.0] * 6)
+            inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]) * _INERTIA
+            bodies[name] = Body(name, mass * _MASS, _frozen(np.multiply(com, _LENGTH)),
+                                _frozen(inertia), tuple(meshes.get(name, ())))
+        return bodies
+
+    # --- joints --------------------------------------------------------------------------------
+
+    def joints(self) -> dict[str, Joint]:
+        joints = {}
+        for e in self.objects("JointSet"):
+            name = e.get("name")
+            if name in joints:
+                raise self.error(f"duplicate joint name '{name}'", e, expected="unique joint names")
+            joints[name] = self.joint(e)
+        return joints
+
+    def joint_frame(self, e, socket) -> JointFrame:
+        path = self.resolve(e, socket)
+        body, t, o = self.place(path, [0.0, 0.0, 0.0])
+        return JointFrame(path, body, t, o)
+
+    def joint(self, e) -> Joint:
+        name, jtype = e.get("name"), e.tag
+        coord_els = e.findall("coordinates/Coordinate")
+        axis_els = e.findall("SpatialTransform/TransformAxis")
+        if jtype == "CustomJoint":
+            motions = [self.custom_motion(c.get("name"), axis_els) for c in coord_els]
+        elif jtype in _JOINT_MOTIONS and len(_JOINT_MOTIONS[jtype]) == len(coord_els):
+            motions = list(_JOINT_MOTIONS[jtype])
+        else:
+            motions = ["unknown"] * len(coord_els)
+            self.unsupported.append(Unsupported("JointSet", name, jtype, None,
+                                                "joint type not known here: coordinate values "
+                                                "kept in file units"))
+        coords = tuple(self.coordinate(c, m, name) for c, m in zip(coord_els, motions))
+        kinds = {c.name: c.motion_type for c in coords}
+        axes = tuple(self.transform_axis(a, kinds, name) for a in axis_els)
+        return Joint(name, jtype, self.joint_frame(e, "socket_parent_frame"),
+                     self.joint_frame(e, "socket_child_frame"), coords, axes)
+
+    @staticmethod
+    def _axis_coordinates(a) -> tuple[str, ...]:
+        raw = a.findtext("coordinates") or ""
+        return tuple(raw.split())
+
+    def custom_motion(self, coord, axis_els) -> str:
+        """OpenSim's rule: a pure (slope ±1 linear) rotation or translation axis decides; a
+        coordinate on scaled or non-linear axes only is coupled; on no axis, undefined."""
+        motion = "undefined"
+        for a in axis_els:
+            if coord not in self._axis_coordinates(a):
+                continue
+            fn = next((c for c in a if c.tag not in ("axis", "coordinates")), None)
+            if fn is None:
+                continue
+            slope = self.numbers(fn, "coefficients", 2, [1.0, 0.0])[0] \
+                if fn.tag == "LinearFunction" else None
+            if slope is not None and abs(slope) == 1.0:
+                motion = _R if a.get("name", "").startswith("rotation") else _T
+            elif motion == "undefined":
+                motion = "coupled"
+        return motion
+
+    def coordinate(self, c, motion, joint) -> Coordinate:
+        f = _LENGTH if motion == _T else 1.0
+        lo, hi = self.numbers(c, "range", 2, list(_COORDINATE_RANGE))
+        prescribed = self.flag(c, "prescribed", False)
+        function = c.find("prescribed_function")
+        if prescribed and function is not None and len(function):
+            self.unsupported.append(Unsupported(joint, c.get("name"), "prescribed_function", None,
+                                                "coordinate prescribed by a function: not imported"))
+        return Coordinate(c.get("name"), motion, self.number(c, "default_value", 0.0) * f,
+                          (lo * f, hi * f), self.flag(c, "locked", False),
+                          self.flag(c, "clamped", False), prescribed)
+
+    def transform_axis(self, a, kinds, joint) -> TransformAxis:
+        name = a.get("name", "")
+        coords = self._axis_coordinates(a)
+        fn_el = next((c for c in a if c.tag not in ("axis", "coordinates")), None)
+        out = _LENGTH if name.startswith("translation") else 1.0
+        if fn_el is None:
+            fn = AxisFunction("missing", False, math.nan, math.nan)
+        else:
+            ftype, supported, slope, intercept, x, y = self.raw_function(fn_el)
+            if len(coords) > 1:
+                supported = False
+            inp = _LENGTH if len(coords) == 1 and kinds.get(coords[0]) == _T else 1.0
+            if supported:
+                fn = AxisFunction(ftype, True, slope * out / inp, intercept * out)
+            else:
+                fn = AxisFunction(ftype, False, math.nan, math.nan,
+                                  None if x is None else _frozen(np.multiply(x, inp)),
+                                  None if y is None else _frozen(np.multiply(y, out)))
+        if not fn.supported:
+            self.unsupported.append(Unsupported(
+                joint, name, fn.type, None,
+                f"TransformAxis function of {', '.join(coords) or 'no coordinate'}: only "
+                "constant and linear functions of one coordinate are evaluated"))
+        axis = self.numbers(a, "axis", 3, required=True)
+        return TransformAxis(name, _frozen(axis), coords, fn)
+
+    def raw_function(self, el):
+        """(type, supported, slope, intercept, x, y) of an OpenSim function, in file units."""
+        if el.tag == "Constant":
+            return "Constant", True, 0.0, self.number(el, "value", 0.0), None, None
+        if el.tag == "LinearFunction":
+            a, b = self.numbers(el, "coefficients", 2, [1.0, 0.0])
+            return "LinearFunction", True, a, b, None, None
+        if el.tag == "MultiplierFunction":
+            inner = el.find("function")
+            inner = None if inner is None or not len(inner) else inner[0]
+            scale = self.number(el, "scale", 1.0)
+            if inner is None:
+                return "MultiplierFunction()", False, math.nan, math.nan, None, None
+            itype, ok, a, b, x, y = self.raw_function(inner)
+            return (f"MultiplierFunction({itype})", ok, a * scale, b * scale, x,
+                    None if y is None else np.multiply(y, scale))
+        x, y = self.text(el, "x"), self.text(el, "y")
+        if x is None or y is None or len(x.split()) != len(y.split()):
+            return el.tag, False, math.nan, math.nan, None, None
+        n = len(x.split())
+        return el.tag, False, math.nan, math.nan, self.numbers(el, "x", n), self.numbers(el, "y", n)
+
+    # --- points, paths, forces -----------------------------------------------------------------
+
+    def marker(self, e) -> Marker:
+        frame = self.resolve(e, "socket_parent_frame")
+        body, loc, _ = self.place(frame, np.multiply(self.numbers(e, "location", 3, required=True),
+                                                     _LENGTH))
+        return Marker(e.get("name"), body, loc, frame, self.flag(e, "fixed", False))
+
+    def markers(self) -> dict[str, Marker]:
+        out = {}
+        for e in self.objects("MarkerSet"):
+            if e.get("name") in out:
+                raise self.error(f"duplicate marker name '{e.get('name')}'", e,
+                                 expected="unique marker names")
+            out[e.get("name")] = self.marker(e)
+        return out
+
+    def path(self, force) -> GeometryPath:
+        gp = force.find("GeometryPath")
+        points = []
+        for p in gp.findall("PathPointSet/objects/*"):
+            frame = self.resolve(p, "socket_parent_frame")
+            loc = self.numbers(p, "location", 3)
+            body, t, _ = self.place(frame, np.multiply(loc if loc else [0.0, 0.0, 0.0], _LENGTH))
+            point = PathPoint(p.get("name"), p.tag, body, t if loc else None, frame)
+            points.append(point)
+            if not point.fixed:
+                self.unsupported.append(Unsupported(force.get("name"), point.name, p.tag,
+                                                    point.location, self.point_note(p)))
+        wraps = tuple(w.findtext("wrap_object", "").strip()
+                      for w in gp.findall("PathWrapSet/objects/PathWrap"))
+        return GeometryPath(tuple(points), wraps)
+
+    def point_note(self, p) -> str:
+        if p.tag == "ConditionalPathPoint":
+            return (f"active only while {self.text(p, 'socket_coordinate', '?')} is in "
+                    f"[{self.text(p, 'range', '?')}]; not imported as a fixed point")
+        if p.tag == "MovingPathPoint":
+            coords = {self.text(p, f"socket_{a}_coordinate", "?") for a in "xyz"}
+            return f"location is a function of {', '.join(sorted(coords))}; not evaluated"
+        return "path point type not known here"
+
+    def ligament(self, e) -> Ligament:
+        name = e.get("name")
+        k = self.number(e, "linear_stiffness")
+        if k is None or k < 0:
+            raise self.error("missing linear_stiffness" if k is None else "negative linear_stiffness",
+                             e, "linear_stiffness",
+                             expected="a non-negative linear_stiffness in N (force per unit strain)",
+                             got=None if k is None else k)
+        l0 = self.number(e, "slack_length")
+        if l0 is None or l0 <= 0:
+            raise self.error("missing slack_length" if l0 is None else "non-positive slack_length",
+                             e, "slack_length", expected="a positive slack_length in m",
+                             got=None if l0 is None else l0)
+        path = self.path(e)
+        if len(path.points) < 2:
+            raise self.error("a ligament path needs at least two points", e,
+                             "GeometryPath/PathPointSet", expected=">= 2 path points",
+                             got=len(path.points))
+        damping = self.number(e, "damping_coefficient")
+        if damping is None and self.number(e, "normalized_damping_coefficient") is not None:
+            # Older JAM plugin files: F_d = k·c_n·ε̇, i.e. c = k·c_n in today's definition.
+            damping = k * self.number(e, "normalized_damping_coefficient")
+        return Ligament(name, path, k, l0 * _LENGTH,
+                        self.number(e, "transition_strain", _LIGAMENT_TRANSITION_STRAIN),
+                        _LIGAMENT_DAMPING if damping is None else damping,
+                        self.flag(e, "appliesForce", True))
+
+    def muscle(self, e) -> Muscle:
+        v = {k: self.number(e, k, d) for k, d in _MUSCLE_DEFAULTS.items()}
+        return Muscle(e.get("name"), e.tag, v["max_isometric_force"],
+                      v["optimal_fiber_length"] * _LENGTH, v["tendon_slack_length"] * _LENGTH,
+                      v["pennation_angle_at_optimal"], self.path(e),
+                      self.flag(e, "appliesForce", True))
+
+    def contact_force(self, e) -> ContactForce:
+        def mesh(socket):
+            return (self.text(e, socket) or "").rstrip("/").rsplit("/", 1)[-1]
+        return ContactForce(e.get("name"), e.tag, mesh("socket_casting_mesh"),
+                            mesh("socket_target_mesh"),
+                            self.number(e, "min_proximity", 0.0) * _LENGTH,
+                            self.number(e, "max_proximity", 0.0) * _LENGTH,
+                            self.text(e, "elastic_foundation_formulation", ""),
+                            self.flag(e, "use_lumped_contact_model", False),
+                            self.flag(e, "appliesForce", True))
+
+    def forces(self):
+        ligaments, muscles, contacts = [], [], []
+        owned = [("ForceSet", e) for e in self.objects("ForceSet")]
+        owned += [("ComponentSet", e) for e in self.objects("ComponentSet")]
+        owned += [("components", e) for e in self.model.findall("components/*")
+                  if e.tag not in _FRAME_TAGS]
+        for owner, e in owned:
+            if e.tag == "Blankevoort1991Ligament":
+                ligaments.append(self.ligament(e))
+            elif e.find("GeometryPath") is not None and e.find("max_isometric_force") is not None:
+                muscles.append(self.muscle(e))
+            elif e.tag == "Smith2018ArticularContactForce":
+                contacts.append(self.contact_force(e))
+            else:
+                self.unsupported.append(Unsupported(owner, e.get("name", ""), e.tag, None,
+                                                    "component not imported"))
+        return tuple(ligaments), tuple(muscles), tuple(contacts)
+
+    # --- wrap objects, contact geometry, constraints -------------------------------------------
+
+    def wrap_objects(self) -> dict[str, WrapObject]:
+        out = {}
+        for ws in self.model.iter("WrapObjectSet"):
+            frame = self.comp_path[self.parent[ws]]
+            for w in ws.findall("objects/*"):
+                t = np.multiply(self.numbers(w, "translation", 3, [0.0, 0.0, 0.0]), _LENGTH)
+                body, t, o = self.place(frame, t, self.numbers(w, "xyz_body_rotation", 3,
+                                                               [0.0, 0.0, 0.0]))
+                sizes = {}
+                for tag in ("radius", "length", "inner_radius", "outer_radius"):
+                    if self.number(w, tag) is not None:
+                        sizes[tag] = self.number(w, tag) * _LENGTH
+                if self.numbers(w, "dimensions", 3) is not None:
+                    sizes["dimensions"] = _frozen(np.multiply(self.numbers(w, "dimensions", 3), _LENGTH))
+                out[w.get("name")] = WrapObject(w.get("name"), w.tag, body, t, o,
+                                                self.text(w, "quadrant", "all"),
+                                                self.flag(w, "active", True), sizes)
+        return out
+
+    def contact_geometry(self) -> tuple[ContactMesh, ...]:
+        meshes = []
+        for e in self.model.iter():
+            if e.tag not in _MESH_CONTACT_TAGS:
+                continue
+            frame = self.resolve(e, "socket_frame")
+            t = np.multiply(self.numbers(e, "location", 3, [0.0, 0.0, 0.0]), _LENGTH)
+            body, t, o = self.place(frame, t, self.numbers(e, "orientation", 3, [0.0, 0.0, 0.0]))
+
+            def length(tag):
+                v = self.number(e, tag)
+                return None if v is None else v * _LENGTH
+            modulus = self.number(e, "elastic_modulus")
+            meshes.append(ContactMesh(
+                e.get("name"), e.tag, self.text(e, "mesh_file") or self.text(e, "filename", ""),
+                body, frame, t, o, _frozen(self.numbers(e, "scale_factors", 3, [1.0, 1.0, 1.0])),
+                self.text(e, "mesh_back_file"),
+                None if modulus is None else modulus * _PRESSURE,
+                self.number(e, "poissons_ratio"), length("thickness"),
+                None if self.text(e, "use_variable_thickness") is None
+                else self.flag(e, "use_variable_thickness", False),
+                length("min_thickness"), length("max_thickness")))
+        for e in self.objects("ContactGeometrySet"):
+            if e.tag not in _MESH_CONTACT_TAGS:
+                self.unsupported.append(Unsupported("ContactGeometrySet", e.get("name", ""), e.tag,
+                                                    None, "contact geometry not imported"))
+        return tuple(meshes)
+
+    def constraints(self):
+        for e in self.objects("ConstraintSet"):
+            self.unsupported.append(Unsupported("ConstraintSet", e.get("name", ""), e.tag, None,
+                                                "constraint not imported"))
+
+    def gravity(self) -> np.ndarray:
+        return _frozen(np.multiply(self.numbers(self.model, "gravity", 3, [0.0, -9.80665, 0.0]),
+                                   _LENGTH))
+
+    def check_units(self):
+        lu = self.text(self.model, "length_units", "m")
+        if lu.lower() not in _METRE_NAMES:
+            raise self.error(f"length_units '{lu}' is not metres", self.model, "length_units",
+                             expected="m (OpenSim models are in metres)", got=lu)
+        fu = self.text(self.model, "force_units", "N")
+        if fu not in ("N", "newtons", "newton"):
+            raise self.error(f"force_units '{fu}' is not newtons", self.model, "force_units",
+                             expected="N", got=fu)
+
+    def read(self) -> OsimModel:
+        self.check_units()
+        meshes = self.meshes()
+        bodies = self.bodies(meshes)
+        joints = self.joints()
+        markers = self.markers()
+        ligaments, muscles, contacts = self.forces()
+        contact_meshes = self.contact_geometry()
+        wraps = self.wrap_objects()
+        self.constraints()
+        return OsimModel(self.model.get("name", ""), self.file, self.gravity(), bodies, joints,
+                         markers, ligaments, muscles, contact_meshes, contacts, wraps,
+                         tuple(meshes.get("ground", ())), self.frames, tuple(self.unsupported))
+
+
+def read_osim(path) -> OsimModel:
+    """Read an OpenSim 4 ``.osim`` model into internal units (mm, t, s, N, rad)."""
+    file, root = _load_root(path)
+    model = root if root.tag == "Model" else root.find("Model")
+    if model is None:
+        raise InputError("not an OpenSim model: no <Model> element", file=file, key=root.tag,
+                         expected="<OpenSimDocument> containing a <Model>")
+    return _Reader(file, model).read()
+
+
+def read_marker_set(path) -> dict[str, Marker]:
+    """Read an OpenSim ``MarkerSet`` file; marker locations in mm.
+
+    Without the model, a marker's body is the last segment of its ``socket_parent_frame``
+    (``/bodyset/pelvis`` → ``pelvis``), or the ``<body>`` of pre-4.0 files; locations are as
+    given in that frame.
+    """
+    file, root = _load_root(path)
+    ms = root if root.tag == "MarkerSet" else root.find("MarkerSet")
+    if ms is None:
+        raise InputError("not an OpenSim marker set: no <MarkerSet> element", file=file,
+                         key=root.tag, expected="<OpenSimDocument> containing a <MarkerSet>")
+    out = {}
+    for i, e in enumerate(ms.findall("objects/Marker")):
+        name = e.get("name")
+        key = f"MarkerSet/objects/Marker[name={name}]"
+        frame = (e.findtext("socket_parent_frame") or e.findtext("body") or "").strip()
+        raw = (e.findtext("location") or "").split()
+        try:
+            loc = [float(v) * _LENGTH for v in raw]
+        except ValueError:
+            loc = []
+        if not frame or len(loc) != 3:
+            raise InputError("marker needs a frame and a location", file=file, key=key,
+                             expected="<socket_parent_frame> (or <body>) and 3 numbers in "
+                                      "<location>", got=" ".join(raw))
+        if name in out:
+            raise InputError(f"duplicate marker name '{name}'", file=file, key=key,
+                             expected="unique marker names")
+        fixed = (e.findtext("fixed") or "false").strip().lower() == "true"
+        out[name] = Marker(name, frame.rstrip("/").rsplit("/", 1)[-1], _frozen(loc), frame, fixed)
+    return out
