@@ -24,7 +24,7 @@ from scipy.optimize import least_squares
 from ..errors import GeometryError, InputError
 from ..units import DENSITY_MENISCUS
 from .clip import clip_closed
-from .mass_properties import MassProperties, mass_properties
+from .mass_properties import MassProperties, mass_properties, volume_integrals
 from .topology import topology
 
 SUPERIOR = (0.0, 1.0, 0.0)
@@ -101,7 +101,14 @@ def fit_centre(mesh, axis=SUPERIOR) -> tuple[np.ndarray, float]:
     def residual(q):
         return np.linalg.norm(xy - q[:2], axis=1) - q[2]
 
-    fit = least_squares(residual, x0=[a, b, r0], method="lm", xtol=1e-12, ftol=1e-12)
+    def jacobian(q):
+        d = xy - q[:2]
+        dist = np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-300)
+        return np.column_stack([-d / dist, -np.ones(len(d))])
+
+    # Analytic Jacobian: finite differences stall the poorly conditioned short-arc fits at ~1e-6.
+    fit = least_squares(residual, x0=[a, b, r0], jac=jacobian, method="lm", xtol=1e-15,
+                        ftol=1e-15, gtol=1e-15)
     cx, cy, radius = fit.x
     return cx * e1 + cy * e2 + float((p @ ax).mean()) * ax, float(abs(radius))
 
@@ -127,9 +134,9 @@ def section_meniscus(mesh, *, wedge_deg: float = 10.0, density: float = DENSITY_
 
     ``centre`` [mm] defaults to :func:`fit_centre`; ``axis`` is the axial (superior) direction;
     ``start_angle`` [rad, about ``axis`` from ``reference``] overrides the horn start. ``density``
-    in t/mm³ (1100 kg/m³ by default). With the horn start, a last sector that the meniscus fills
-    less than ``min_end_deg`` joins the wedge before it rather than becoming a sliver body of
-    almost no mass (the real lateral meniscus ends 0.04° into a sector).
+    in t/mm³ (1100 kg/m³ by default). A piece filling less than ``min_end_deg`` of its sector
+    joins the neighbouring wedge (the real lateral meniscus ends 0.04° into a sector); with an
+    explicit ``start_angle`` choose it inside the C's gap, as a sliver across the start is kept.
     """
     if not (0 < wedge_deg < 180):
         raise InputError("wedge angle out of range", key="wedge_deg",
@@ -157,33 +164,67 @@ def section_meniscus(mesh, *, wedge_deg: float = 10.0, density: float = DENSITY_
         hi = lo + 2 * math.pi
     if not ring:
         count = max(1, math.ceil((hi - lo) / w - 1e-9))
-        if count > 1 and (hi - lo) - (count - 1) * w < math.radians(min_end_deg):
-            count -= 1
         # Open the outer ends of the first and last sector into the empty gap so that no cut
         # grazes the horn tips; the sectors still partition the material.
         margin = min(0.25 * (2 * math.pi - (hi - lo)), 0.25 * (math.pi - w))
     else:
         count, margin = math.ceil(2 * math.pi / w - 1e-9), 0.0
+    sectors = []
+    for k in range(count):
+        a0 = lo + k * w
+        a1 = hi if (k == count - 1 and not ring) else min(lo + (k + 1) * w, lo + 2 * math.pi)
+        sectors.append((a0, a1, a0 - (margin if k == 0 else 0.0),
+                        a1 + (margin if k == count - 1 else 0.0)))
 
     def tangent(angle: float) -> np.ndarray:
         return -math.sin(angle) * e1 + math.cos(angle) * e2
 
-    wedges = []
-    for k in range(count):
-        a0 = lo + k * w
-        a1 = hi if (k == count - 1 and not ring) else min(lo + (k + 1) * w, lo + 2 * math.pi)
-        cut0 = a0 - (margin if k == 0 else 0.0)
-        cut1 = a1 + (margin if k == count - 1 else 0.0)
-        # The sector is {θ ≥ cut0} ∩ {θ ≤ cut1}: two half-spaces bounded by planes through the axis.
+    whole_volume = volume_integrals(verts, faces)[0]
+
+    def cut(sector):
+        """The sector's piece and the angles it fills, or None if it holds no material."""
+        a0, a1, cut0, cut1 = sector
+        # {θ ≥ cut0} ∩ {θ ≤ cut1}: two half-spaces bounded by planes through the axis.
         v, f = clip_closed(verts, faces, tangent(cut0), c)
         if len(f):
             v, f = clip_closed(v, f, -tangent(cut1), c)
-        if len(f) == 0:
-            continue
+        if len(f) == 0 or abs(volume_integrals(v, f)[0]) <= 1e-12 * abs(whole_volume):
+            return None
+        mid = 0.5 * (cut0 + cut1)
+        r = v - c
+        d = np.mod(np.arctan2(r @ e2, r @ e1) - mid + math.pi, 2 * math.pi) - math.pi
+        return (v, f, max(a0, mid + d.min()), min(a1, mid + d.max()))
+
+    pieces = [(sec, res) for sec in sectors if (res := cut(sec)) is not None]
+    # A piece filling less than min_end_deg of its sector (a horn tip just crossing a boundary)
+    # joins its angular neighbour: a sliver body of almost no mass would only stiffen the model.
+    merged = True
+    while merged and len(pieces) > 1:
+        merged = False
+        for i, (sec, res) in enumerate(pieces):
+            if res[3] - res[2] >= math.radians(min_end_deg):
+                continue
+            for j in (i - 1, i + 1):
+                if not 0 <= j < len(pieces):
+                    continue
+                other = pieces[j][0]
+                if not (math.isclose(other[1], sec[0]) or math.isclose(other[0], sec[1])):
+                    continue
+                lo_s, hi_s = (other, sec) if j < i else (sec, other)
+                union = (lo_s[0], hi_s[1], lo_s[2], hi_s[3])
+                if union[3] - union[2] >= math.pi:
+                    continue
+                pieces[min(i, j):max(i, j) + 1] = [(union, cut(union))]
+                merged = True
+                break
+            if merged:
+                break
+
+    wedges = []
+    for (a0, a1, _, _), (v, f, start, end) in pieces:
         piece = trimesh.Trimesh(vertices=v, faces=f, process=False)
-        label = f"{name} wedge {len(wedges)} ({math.degrees(a0):.0f}°–{math.degrees(a1):.0f}°)"
+        label = f"{name} wedge {len(wedges)} ({math.degrees(start):.0f}°–{math.degrees(end):.0f}°)"
         mp = mass_properties(piece, density, name=label)
-        start, end = max(a0, lo), min(a1, hi)
         mid = 0.5 * (start + end)
         radial = math.cos(mid) * e1 + math.sin(mid) * e2
         wedges.append(MeniscusWedge(index=len(wedges), angle_start=start, angle_end=end,

@@ -114,59 +114,60 @@ def _foundation(delta, rate, area, kef, cef, dmax):
 
 
 @njit(cache=True, fastmath=False)
-def _skew_into(out, col, v, sign):
+def _skew_into(out, col, v0, v1, v2, sign):
     """out[:, col:col+3] += sign·[v]× (the matrix of v × ·)."""
-    out[0, col + 1] += -sign * v[2]
-    out[0, col + 2] += sign * v[1]
-    out[1, col + 0] += sign * v[2]
-    out[1, col + 2] += -sign * v[0]
-    out[2, col + 0] += -sign * v[1]
-    out[2, col + 1] += sign * v[0]
+    out[0, col + 1] += -sign * v2
+    out[0, col + 2] += sign * v1
+    out[1, col + 0] += sign * v2
+    out[1, col + 2] += -sign * v0
+    out[2, col + 0] += -sign * v1
+    out[2, col + 1] += sign * v0
 
 
 @njit(cache=True, fastmath=False)
-def _cross_rows(v, m, out, row, sign):
+def _cross_rows(v0, v1, v2, m, out, row, sign):
     """out[row:row+3, :] += sign·(v × m) column by column (= sign·[v]× m)."""
     for c in range(m.shape[1]):
-        out[row + 0, c] += sign * (v[1] * m[2, c] - v[2] * m[1, c])
-        out[row + 1, c] += sign * (v[2] * m[0, c] - v[0] * m[2, c])
-        out[row + 2, c] += sign * (v[0] * m[1, c] - v[1] * m[0, c])
+        out[row + 0, c] += sign * (v1 * m[2, c] - v2 * m[1, c])
+        out[row + 1, c] += sign * (v2 * m[0, c] - v0 * m[2, c])
+        out[row + 2, c] += sign * (v0 * m[1, c] - v1 * m[0, c])
 
 
 @njit(cache=True, fastmath=False)
-def _point_derivs(x, pa, pb, Ra, G, hm, vrel, wa, wb, dX, dG, ddelta, drate):
+def _point_derivs(x, pa, pb, Ra, G, hm, vrel, wa, wb, dX, dG, ddelta, drate, dV, Hg):
     """Pose derivatives (columns u_A, θ_A, u_B, θ_B) of one point's geometry.
 
     dX (3,12): R_A·dx_A/dq, i.e. the change of the point relative to A, in global;
     dG (3,12): of the global gradient G; ddelta (12,): of δ; drate (12,): of δ̇ (velocities held).
+    dV (3,12) and Hg (3,3) are work arrays. Explicit loops, not ``@``: numba's matmul costs
+    seconds of compile time for 3×3 products.
     """
-    ra = x - pa
-    rb = x - pb
-    dX[:, :] = 0.0
     for a in range(3):
+        for c in range(12):
+            dX[a, c] = 0.0
+            dV[a, c] = 0.0
         dX[a, a] = -1.0
         dX[a, 6 + a] = 1.0
-    _skew_into(dX, 3, ra, 1.0)
-    _skew_into(dX, 9, rb, -1.0)
-    # Global Hessian R_A H R_Aᵀ of the trilinear field (zero diagonal in A's frame).
-    Hl = np.zeros((3, 3))
-    Hl[0, 1] = Hl[1, 0] = hm[0]
-    Hl[0, 2] = Hl[2, 0] = hm[1]
-    Hl[1, 2] = Hl[2, 1] = hm[2]
-    Hg = Ra @ Hl @ Ra.T
-    dG[:, :] = Hg @ dX
-    _skew_into(dG, 3, G, -1.0)  # rotating A rotates its gradient: dG/dθ_A += −[G]×
+    _skew_into(dX, 3, x[0] - pa[0], x[1] - pa[1], x[2] - pa[2], 1.0)
+    _skew_into(dX, 9, x[0] - pb[0], x[1] - pb[1], x[2] - pb[2], -1.0)
+    # Global Hessian R_A H R_Aᵀ of the trilinear field (H has a zero diagonal in A's frame).
+    for a in range(3):
+        for b in range(3):
+            Hg[a, b] = (hm[0] * (Ra[a, 0] * Ra[b, 1] + Ra[a, 1] * Ra[b, 0])
+                        + hm[1] * (Ra[a, 0] * Ra[b, 2] + Ra[a, 2] * Ra[b, 0])
+                        + hm[2] * (Ra[a, 1] * Ra[b, 2] + Ra[a, 2] * Ra[b, 1]))
+    for a in range(3):
+        for c in range(12):
+            dG[a, c] = Hg[a, 0] * dX[0, c] + Hg[a, 1] * dX[1, c] + Hg[a, 2] * dX[2, c]
+    _skew_into(dG, 3, G[0], G[1], G[2], -1.0)  # rotating A rotates its gradient: dG/dθ_A += −[G]×
     # Pose derivative of v_rel with the body velocities held.
-    dV = np.zeros((3, 12))
-    _skew_into(dV, 0, wa, 1.0)
-    _skew_into(dV, 6, wa, -1.0)
-    wrel = wb - wa
-    for c in range(3):
-        col = np.zeros(3)
-        col[0], col[1], col[2] = dX[0, 9 + c], dX[1, 9 + c], dX[2, 9 + c]  # −[r_b]× e_c
-        dV[0, 9 + c] += wrel[1] * col[2] - wrel[2] * col[1]
-        dV[1, 9 + c] += wrel[2] * col[0] - wrel[0] * col[2]
-        dV[2, 9 + c] += wrel[0] * col[1] - wrel[1] * col[0]
+    _skew_into(dV, 0, wa[0], wa[1], wa[2], 1.0)
+    _skew_into(dV, 6, wa[0], wa[1], wa[2], -1.0)
+    w0, w1, w2 = wb[0] - wa[0], wb[1] - wa[1], wb[2] - wa[2]
+    for c in range(9, 12):  # (ω_B − ω_A) × (−[r_b]× e)
+        dV[0, c] += w1 * dX[2, c] - w2 * dX[1, c]
+        dV[1, c] += w2 * dX[0, c] - w0 * dX[2, c]
+        dV[2, c] += w0 * dX[1, c] - w1 * dX[0, c]
     for c in range(12):
         ddelta[c] = -(G[0] * dX[0, c] + G[1] * dX[1, c] + G[2] * dX[2, c])
         drate[c] = -(vrel[0] * dG[0, c] + vrel[1] * dG[1, c] + vrel[2] * dG[2, c]
@@ -243,23 +244,20 @@ def _add_wrench_jacobian(jac, f, at, pa, pb, dat, df, poses, dra, drb):
     T_A = −(at − p_A)×f, T_B = (at − p_B)×f. For pose columns (``poses``) p_A moves with u_A and
     p_B with u_B; for velocity columns the reference points stay. dra, drb: (3,12) work arrays.
     """
-    ra = at - pa
-    rb = at - pb
-    dra[:, :] = dat
-    drb[:, :] = dat
-    if poses:
-        for a in range(3):
-            dra[a, a] -= 1.0
-            drb[a, 6 + a] -= 1.0
     for a in range(3):
         for c in range(12):
+            dra[a, c] = dat[a, c]
+            drb[a, c] = dat[a, c]
             jac[a, c] -= df[a, c]
             jac[6 + a, c] += df[a, c]
+        if poses:
+            dra[a, a] -= 1.0
+            drb[a, 6 + a] -= 1.0
     # d(r×f) = −f×dr + r×df
-    _cross_rows(f, dra, jac, 3, 1.0)
-    _cross_rows(ra, df, jac, 3, -1.0)
-    _cross_rows(f, drb, jac, 9, -1.0)
-    _cross_rows(rb, df, jac, 9, 1.0)
+    _cross_rows(f[0], f[1], f[2], dra, jac, 3, 1.0)
+    _cross_rows(at[0] - pa[0], at[1] - pa[1], at[2] - pa[2], df, jac, 3, -1.0)
+    _cross_rows(f[0], f[1], f[2], drb, jac, 9, -1.0)
+    _cross_rows(at[0] - pb[0], at[1] - pb[1], at[2] - pb[2], df, jac, 9, 1.0)
 
 
 @njit(cache=True, fastmath=False)
@@ -292,6 +290,8 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
     dx = np.zeros((3, 12))
     w1 = np.zeros((3, 12))
     w2 = np.zeros((3, 12))
+    dV = np.zeros((3, 12))
+    Hg = np.zeros((3, 3))
     f = np.empty(3)
     x = np.empty(3)
     G = np.empty(3)
@@ -322,7 +322,7 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
             pressure[i] = F / areas[i]
             _add_wrench(wrench, f, x, pa, pb)
             if want_jac:
-                _point_derivs(x, pa, pb, Ra, G, hm, vrel, wa, wb, dX, dG, ddel, drate)
+                _point_derivs(x, pa, pb, Ra, G, hm, vrel, wa, wb, dX, dG, ddel, drate, dV, Hg)
                 _unit_derivative(n, gn, dG, dn)
                 for a in range(3):
                     for c in range(12):
@@ -407,7 +407,7 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
         ok, gn, delta, rate = _point_state(
             values, origin, inv_h, band, points[i], normals[i], pa, Ra, pb, Rb,
             va, wa, vb, wb, x, G, n, vrel, hm)
-        _point_derivs(x, pa, pb, Ra, G, hm, vrel, wa, wb, dX, dG, ddel, drate)
+        _point_derivs(x, pa, pb, Ra, G, hm, vrel, wa, wb, dX, dG, ddel, drate, dV, Hg)
         _unit_derivative(n, gn, dG, dn)
         W = rweight[r]
         for a in range(3):
@@ -416,8 +416,9 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
                 dcen[r, a, c] += (delta * dxc + (x[a] - rcentre[r, a]) * ddel[c]) / W
                 dnsum[r, a, c] += delta * dn[a, c] + n[a] * ddel[c]
         if i == rdeep[r]:
-            ddeep[r, :] = ddel
-            drdeep[r, :] = drate
+            for c in range(12):
+                ddeep[r, c] = ddel[c]
+                drdeep[r, c] = drate[c]
     nr = np.empty(3)
     for r in range(n_regions):
         if rF[r] == 0.0:

@@ -67,7 +67,8 @@ def _frozen(values) -> np.ndarray:
 def rotation_xyz(angles) -> np.ndarray:
     """Rotation matrix of OpenSim's body-fixed X-Y-Z Euler angles [rad]: R = Rx(a)·Ry(b)·Rz(c)."""
     a, b, c = angles
-    ca, sa, cb, sb, cc, sc = math.cos(a), math.sin(a), math.cos(b), math.sin(b), math.cos(c), math.sin(c)
+    ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
+    cc, sc = math.cos(c), math.sin(c)
     rx = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]])
     ry = np.array([[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]])
     rz = np.array([[cc, -sc, 0], [sc, cc, 0], [0, 0, 1]])
@@ -75,7 +76,7 @@ def rotation_xyz(angles) -> np.ndarray:
 
 
 def angles_xyz(r) -> np.ndarray:
-    """Body-fixed X-Y-Z Euler angles [rad] of a rotation matrix (inverse of :func:`rotation_xyz`)."""
+    """Body-fixed X-Y-Z Euler angles [rad] of a rotation matrix (inverts :func:`rotation_xyz`)."""
     b = math.asin(max(-1.0, min(1.0, r[0, 2])))
     if abs(r[0, 2]) > 1.0 - 1e-12:  # gimbal lock: only a ± c is defined, put it all in a
         return np.array([math.atan2(r[2, 1], r[1, 1]), b, 0.0])
@@ -415,9 +416,7 @@ class OsimModel:
             raise InputError(f"no frame '{frame_path}' in the model", file=self.file,
                              expected="a frame path such as /bodyset/femur_r or a body name")
         rot, trans = np.eye(3), np.zeros(3)
-        for _ in range(len(self.frames)):
-            if self.frames[path].parent is None:
-                break
+        while self.frames[path].parent is not None:  # acyclic: checked on reading
             f = self.frames[path]
             r_f = rotation_xyz(f.orientation)
             rot, trans = r_f @ rot, r_f @ trans + f.translation
@@ -477,7 +476,7 @@ class _Reader:
             self._assign_paths(child, child_path)
 
     def where(self, el, child: str | None = None) -> str:
-        """XML element path below Model, e.g. ``ForceSet/objects/Blankevoort1991Ligament[name=X]``."""
+        """XML element path below Model: ``ForceSet/objects/Blankevoort1991Ligament[name=X]``."""
         parts = []
         while el is not None and el is not self.model:
             name = el.get("name")
@@ -488,7 +487,8 @@ class _Reader:
         return f"{where}/{child}" if child else where
 
     def error(self, what, el, child=None, expected=None, got=None):
-        return InputError(what, file=self.file, key=self.where(el, child), expected=expected, got=got)
+        return InputError(what, file=self.file, key=self.where(el, child), expected=expected,
+                          got=got)
 
     def text(self, el, tag, default=None):
         c = el.find(tag)
@@ -610,8 +610,8 @@ class _Reader:
             frame = self.resolve(m, "socket_frame", "..")
             body, t, o = self.place(frame, [0.0, 0.0, 0.0])
             scale = self.numbers(m, "scale_factors", 3, [1.0, 1.0, 1.0])
-            mesh = Mesh(m.get("name", ""), self.text(m, "mesh_file", ""), _frozen(scale), frame, t, o)
-            by_body.setdefault(body, []).append(mesh)
+            by_body.setdefault(body, []).append(
+                Mesh(m.get("name", ""), self.text(m, "mesh_file", ""), _frozen(scale), frame, t, o))
         return by_body
 
     def bodies(self, meshes) -> dict[str, Body]:
@@ -694,8 +694,9 @@ class _Reader:
         prescribed = self.flag(c, "prescribed", False)
         function = c.find("prescribed_function")
         if prescribed and function is not None and len(function):
-            self.unsupported.append(Unsupported(joint, c.get("name"), "prescribed_function", None,
-                                                "coordinate prescribed by a function: not imported"))
+            self.unsupported.append(Unsupported(
+                joint, c.get("name"), "prescribed_function", None,
+                "coordinate prescribed by a function: not imported"))
         return Coordinate(c.get("name"), motion, self.number(c, "default_value", 0.0) * f,
                           (lo * f, hi * f), self.flag(c, "locked", False),
                           self.flag(c, "clamped", False), prescribed)
@@ -767,6 +768,9 @@ class _Reader:
 
     def path(self, force) -> GeometryPath:
         gp = force.find("GeometryPath")
+        if gp is None:
+            raise self.error("missing <GeometryPath>", force, "GeometryPath",
+                             expected="a GeometryPath with a PathPointSet")
         points = []
         for p in gp.findall("PathPointSet/objects/*"):
             frame = self.resolve(p, "socket_parent_frame")
@@ -794,15 +798,14 @@ class _Reader:
         name = e.get("name")
         k = self.number(e, "linear_stiffness")
         if k is None or k < 0:
-            raise self.error("missing linear_stiffness" if k is None else "negative linear_stiffness",
-                             e, "linear_stiffness",
-                             expected="a non-negative linear_stiffness in N (force per unit strain)",
-                             got=None if k is None else k)
+            raise self.error(
+                "missing linear_stiffness" if k is None else "negative linear_stiffness",
+                e, "linear_stiffness",
+                expected="a non-negative linear_stiffness in N (force per unit strain)", got=k)
         l0 = self.number(e, "slack_length")
         if l0 is None or l0 <= 0:
             raise self.error("missing slack_length" if l0 is None else "non-positive slack_length",
-                             e, "slack_length", expected="a positive slack_length in m",
-                             got=None if l0 is None else l0)
+                             e, "slack_length", expected="a positive slack_length in m", got=l0)
         path = self.path(e)
         if len(path.points) < 2:
             raise self.error("a ligament path needs at least two points", e,
@@ -867,8 +870,9 @@ class _Reader:
                 for tag in ("radius", "length", "inner_radius", "outer_radius"):
                     if self.number(w, tag) is not None:
                         sizes[tag] = self.number(w, tag) * _LENGTH
-                if self.numbers(w, "dimensions", 3) is not None:
-                    sizes["dimensions"] = _frozen(np.multiply(self.numbers(w, "dimensions", 3), _LENGTH))
+                dims = self.numbers(w, "dimensions", 3)
+                if dims is not None:
+                    sizes["dimensions"] = _frozen(np.multiply(dims, _LENGTH))
                 out[w.get("name")] = WrapObject(w.get("name"), w.tag, body, t, o,
                                                 self.text(w, "quadrant", "all"),
                                                 self.flag(w, "active", True), sizes)
@@ -923,6 +927,8 @@ class _Reader:
 
     def read(self) -> OsimModel:
         self.check_units()
+        for path in self.frames:
+            self.in_body(path)
         meshes = self.meshes()
         bodies = self.bodies(meshes)
         joints = self.joints()

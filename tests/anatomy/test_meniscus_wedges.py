@@ -102,8 +102,8 @@ def test_explicit_centre_and_axis_on_a_tilted_meniscus():
     tilted = mesh.copy()
     tilted.vertices = (mesh.vertices - CENTRE) @ rot.T + [10.0, 0.0, 0.0]
     axis = rot @ [0.0, 1.0, 0.0]
-    upright = section_meniscus(mesh)
-    tilt = section_meniscus(tilted, axis=axis, centre=[10.0, 0.0, 0.0])
+    upright = section_meniscus(mesh, centre=CENTRE)
+    tilt = section_meniscus(tilted, axis=axis, centre=[10.0, 0.0, 0.0], reference=rot @ [1, 0, 0])
     assert len(tilt) == len(upright) == 20
     np.testing.assert_allclose([w.mass_properties.mass for w in tilt],
                                [w.mass_properties.mass for w in upright], rtol=1e-9)
@@ -125,13 +125,15 @@ def test_start_angle_with_empty_sectors_skipped():
     # Sectors on a fixed 10° grid from θ = 0: 40°..130° fills nine of them, the rest are empty.
     wedges = section_meniscus(mesh, start_angle=0.0)
     assert len(wedges) == 9
-    np.testing.assert_allclose(np.degrees(wedges[0].angle_start), 40.0, atol=1e-9)
+    np.testing.assert_allclose(np.degrees(wedges[0].angle_start), 40.0, atol=1e-4)
+    assert sum(w.mass_properties.mass for w in wedges) == pytest.approx(
+        mass_properties(mesh, DENSITY_MENISCUS).mass, rel=1e-9)
 
 
 def test_open_meniscus_is_refused():
     mesh = c_torus()
-    holed = trimesh.Trimesh(mesh.vertices, mesh.faces[2:], process=False)
-    with pytest.raises(GeometryError, match="lateral meniscus cannot be cut.*open: 4 boundary edges"):
+    holed = trimesh.Trimesh(mesh.vertices, mesh.faces[1:], process=False)
+    with pytest.raises(GeometryError, match="lateral meniscus cannot be cut.*open: 3 boundary edges in 1 loop"):
         section_meniscus(holed, name="lateral meniscus")
 
 

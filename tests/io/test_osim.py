@@ -368,7 +368,8 @@ def peers(osim, jam_knee, shared_data, tmp_path_factory, lenhart, gait, tiny):
     sources = {"lenhart": (jam_knee / "lenhart2015.osim", lenhart),
                "gait": (shared_data / "opensim_subject01" / "gait2354_simbody.osim", gait),
                "tiny": (TINY, tiny)}
-    return {k: (opensim_model(osim, src, d / f"{k}.osim"), ours) for k, (src, ours) in sources.items()}
+    return {k: (opensim_model(osim, src, d / f"{k}.osim"), ours)
+            for k, (src, ours) in sources.items()}
 
 
 @pytest.mark.peer
@@ -490,7 +491,8 @@ def test_missing_file(tmp_path):
 
 def test_not_xml_names_the_line(tmp_path):
     path = tmp_path / "broken.osim"
-    path.write_text("<OpenSimDocument>\n<Model name='x'>\n<BodySet>\n</Model>\n</OpenSimDocument>\n")
+    path.write_text("<OpenSimDocument>\n<Model name='x'>\n<BodySet>\n</Model>\n"
+                    "</OpenSimDocument>\n")
     with pytest.raises(InputError, match=r"not well-formed XML at line 4") as exc:
         read_osim(path)
     assert str(path) in str(exc.value)
@@ -528,6 +530,16 @@ def test_bad_ligament_names_file_and_element(tmp_path, old, new, what, key, expe
     assert exc.value.key == key
 
 
+def test_ligament_without_path(tmp_path):
+    start = TINY.read_text().index('<Blankevoort1991Ligament name="LIG2">')
+    block = TINY.read_text()[start:]
+    block = block[block.index("<GeometryPath"):block.index("</GeometryPath>") + 15]
+    path = tiny_variant(tmp_path, block, "")
+    with pytest.raises(InputError, match="missing <GeometryPath>") as exc:
+        read_osim(path)
+    assert exc.value.key == "ForceSet/objects/Blankevoort1991Ligament[name=LIG2]/GeometryPath"
+
+
 def test_unknown_frame_names_the_socket(tmp_path):
     path = tiny_variant(tmp_path, "<socket_parent_frame>/bodyset/thigh</socket_parent_frame>\n"
                                   "\t\t\t\t\t\t\t\t\t<location>0.01",
@@ -563,3 +575,11 @@ def test_bad_marker_sets(tmp_path):
                       "<location>0 1</location></Marker></objects></MarkerSet></OpenSimDocument>")
     with pytest.raises(InputError, match=r"Marker\[name=A\].*3 numbers"):
         read_marker_set(no_loc)
+
+
+def test_cyclic_offset_frames(tmp_path):
+    path = tiny_variant(tmp_path, "<socket_parent>..</socket_parent>",
+                        "<socket_parent>../thigh_knee_tilted</socket_parent>")
+    with pytest.raises(InputError, match="offset frames form a cycle") as exc:
+        read_osim(path)
+    assert "/bodyset/thigh/thigh_knee" in exc.value.key
