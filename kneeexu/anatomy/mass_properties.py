@@ -11,7 +11,7 @@ reversing every face negates every integral together, so the magnitudes are thos
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -25,7 +25,7 @@ def _frozen(a) -> np.ndarray:
     return a
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MassProperties:
     """Rigid-body properties of a solid.
 
@@ -37,7 +37,7 @@ class MassProperties:
     com: np.ndarray
     inertia: np.ndarray
     volume: float
-    name: str | None = field(default=None, compare=False)
+    name: str | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "com", _frozen(self.com))

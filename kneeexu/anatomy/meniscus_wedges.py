@@ -31,7 +31,7 @@ SUPERIOR = (0.0, 1.0, 0.0)
 ANTERIOR = (1.0, 0.0, 0.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MeniscusWedge:
     """One wedge. ``angle_start``/``angle_end`` [rad]: the part of its sector the meniscus fills
     (``angle_end - angle_start`` is 10° except perhaps for the last wedge). Unit vectors at the

@@ -22,7 +22,7 @@ from .cartilage import face_normals
 POSTERIOR = (-1.0, 0.0, 0.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PatellarGrid:
     """Contact elements, one row per non-empty cell.
 
@@ -63,13 +63,18 @@ def articulating_faces(surface, facing=POSTERIOR, min_cos: float = 0.0) -> np.nd
     return face_normals(surface) @ _unit(facing, "facing") > min_cos
 
 
-def _in_plane_axes(points: np.ndarray, weights: np.ndarray, normal: np.ndarray) -> np.ndarray:
-    # Principal direction of the region's spread in the plane; sign fixed so it is reproducible.
-    p = points - np.average(points, axis=0, weights=weights)
-    p -= np.outer(p @ normal, normal)
-    w, vecs = np.linalg.eigh((weights[:, None] * p).T @ p)
-    u = vecs[:, 2]
-    u -= (u @ normal) * normal
+def _in_plane_axes(tri: np.ndarray, area: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """Principal in-plane directions of the faces' area (exact second moments of each triangle,
+    so a rectangle gives its sides however it is triangulated); sign fixed for reproducibility."""
+    c = tri.mean(axis=1)
+    o = np.average(c, axis=0, weights=area)
+    # ∫(x−o)(x−o)ᵀ dA over a triangle = A[(c−o)(c−o)ᵀ + Σᵢ(vᵢ−c)(vᵢ−c)ᵀ / 12].
+    dc = c - o
+    dv = tri - c[:, None, :]
+    m = np.einsum("k,ki,kj->ij", area, dc, dc) + np.einsum("k,kai,kaj->ij", area / 12.0, dv, dv)
+    P = np.eye(3) - np.outer(normal, normal)
+    _, vecs = np.linalg.eigh(P @ m @ P)
+    u = vecs[:, 2] - (vecs[:, 2] @ normal) * normal
     u /= np.linalg.norm(u)
     if u[np.argmax(np.abs(u))] < 0:
         u = -u
@@ -108,7 +113,7 @@ def patellar_grid(surface, *, cell: float = 3.0, facing=POSTERIOR, min_cos: floa
         normal = _unit(plane_normal if plane_normal is not None else (a[:, None] * nrm).sum(0),
                        "plane_normal")
     if axes is None:
-        grid_axes = _in_plane_axes(c, a, normal)
+        grid_axes = _in_plane_axes(tri[sel], a, normal)
     else:
         grid_axes = np.stack([u, np.cross(normal, u)])
     o = (np.asarray(origin, dtype=np.float64).reshape(3) if origin is not None

@@ -113,7 +113,13 @@ def _foundation(delta, rate, area, kef, cef, dmax):
     return area * p, area * (kef + cef * dstep * rate), area * cef * step
 
 
-@njit(cache=True, fastmath=False)
+# Explicit signatures on the helpers called with constant arguments: otherwise numba compiles one
+# copy per literal value (seconds of extra cold-start time).
+_M = "float64[:, ::1]"
+_V = "float64[::1]"
+
+
+@njit(f"void({_M}, int64, float64, float64, float64, float64)", cache=True, fastmath=False)
 def _skew_into(out, col, v0, v1, v2, sign):
     """out[:, col:col+3] += sign·[v]× (the matrix of v × ·)."""
     out[0, col + 1] += -sign * v2
@@ -124,7 +130,8 @@ def _skew_into(out, col, v0, v1, v2, sign):
     out[2, col + 1] += sign * v0
 
 
-@njit(cache=True, fastmath=False)
+@njit(f"void(float64, float64, float64, {_M}, {_M}, int64, float64)", cache=True,
+      fastmath=False)
 def _cross_rows(v0, v1, v2, m, out, row, sign):
     """out[row:row+3, :] += sign·(v × m) column by column (= sign·[v]× m)."""
     for c in range(m.shape[1]):
@@ -237,7 +244,8 @@ def _add_wrench(wrench, f, at, pa, pb):
     wrench[11] += rb0 * f[1] - rb1 * f[0]
 
 
-@njit(cache=True, fastmath=False)
+@njit(f"void({_M}, {_V}, {_V}, {_V}, {_V}, {_M}, {_M}, boolean, {_M}, {_M})", cache=True,
+      fastmath=False)
 def _add_wrench_jacobian(jac, f, at, pa, pb, dat, df, poses, dra, drb):
     """Derivative of _add_wrench's output given d(at)/dq (3,12) and df/dq (3,12).
 

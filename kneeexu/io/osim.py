@@ -984,3 +984,40 @@ def read_marker_set(path) -> dict[str, Marker]:
         fixed = (e.findtext("fixed") or "false").strip().lower() == "true"
         out[name] = Marker(name, frame.rstrip("/").rsplit("/", 1)[-1], _frozen(loc), frame, fixed)
     return out
+
+
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
+
+
+def joint_transform(joint: Joint, values: dict[str, float] | None = None):
+    """Pose of a joint's child frame in its parent frame, ``(R, t)`` [-, mm].
+
+    Coordinates take ``values`` (internal units) or their defaults. A CustomJoint's rotations
+    apply in order about axes of the successively rotated frame (OpenSim's body-fixed sequence);
+    its translations act along parent-frame axes. A WeldJoint is the identity.
+    """
+    values = values or {}
+    q = {c.name: values.get(c.name, c.default_value) for c in joint.coordinates}
+    rot, trans = np.eye(3), np.zeros(3)
+    for ax in joint.spatial_transform:
+        arg = q[ax.coordinates[0]] if ax.coordinates else 0.0
+        v = ax.function.value(arg)
+        if ax.is_rotation:
+            rot = rot @ _axis_rotation(ax.axis, v)
+        else:
+            trans = trans + v * np.asarray(ax.axis, float) / np.linalg.norm(ax.axis)
+    return rot, trans
+
+
+def child_pose_in_parent_body(joint: Joint, values: dict[str, float] | None = None):
+    """Pose ``(R, t)`` of the child *body* frame expressed in the parent *body* frame."""
+    rj, tj = joint_transform(joint, values)
+    rp, tp = rotation_xyz(joint.parent.orientation), np.asarray(joint.parent.translation, float)
+    rc, tc = rotation_xyz(joint.child.orientation), np.asarray(joint.child.translation, float)
+    # parent body <- parent offset <- joint motion <- child offset^-1 <- child body
+    r = rp @ rj @ rc.T
+    t = tp + rp @ (tj - rj @ rc.T @ tc)
+    return r, t

@@ -68,7 +68,7 @@ def test_wedge_count_is_arc_over_10_and_mass_is_conserved(arc):
     assert all(topology(w.mesh).is_closed for w in wedges)
     spans = np.degrees([w.span for w in wedges])
     np.testing.assert_allclose(spans[:-1], 10.0, atol=1e-9)
-    assert spans.sum() == pytest.approx(arc, abs=1e-6)
+    assert spans.sum() == pytest.approx(arc, abs=1e-4)  # angles about the fitted centre (±1e-7 mm)
     # Full interior wedges of a uniform tube weigh the same, up to the tube's faceting.
     full = masses[1:-1] if arc % 10 else masses
     assert np.ptp(full) < 0.01 * full.mean()
