@@ -3,9 +3,10 @@
 The wedges are sectors about the meniscus's own centre: the centre of the circle best fitting
 its vertices projected on the tibial-plateau plane (perpendicular to the axial direction, by
 default +y, superior in OpenSim's frames). Angles θ are measured about the axial direction
-(right-handed) from a reference direction in the plane, by default anterior (+x) projected.
-Sectors start at one horn: the end of the largest angular gap of the C (for a closed ring, at
-the reference direction), so that only the last wedge may be partial.
+(right-handed) from a reference direction in the plane, by default anterior (+x) projected; with
+axis +y, θ = 90° is −z (medial for a right knee). Sectors start at one horn, where the largest
+angular gap of the C ends (for a closed ring, at the smallest vertex angle θ ≥ 0), so only the
+last wedge may be partial; a sliver under ``min_end_deg`` joins its neighbour.
 
 Each wedge is the exact Boolean intersection of the closed meniscus with its sector (two capped
 planar cuts, see :mod:`kneeexu.anatomy.clip`), so the wedge masses add up to the meniscus's.

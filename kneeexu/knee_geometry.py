@@ -1,0 +1,165 @@
+"""A knee's surfaces and reference pose, from the generated default knee or the real MRI knee.
+
+Both sources give the same description, so one code path serves both: bodies ``femur``,
+``tibia``, ``patella``, ``meniscus_medial``, ``meniscus_lateral``; surfaces by role (meshes in mm,
+each in its body's frame); each body's frame pose in the femur frame at the reference (imaging)
+pose; and notes saying what was derived rather than read (e.g. the Lenhart femoral cartilage,
+built by offsetting the subchondral bone). Frame convention: x anterior, y superior, z lateral
+(right knee). No Exudyn here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+import scipy.sparse as sp
+import trimesh
+from scipy.sparse.csgraph import connected_components
+
+from .errors import GeometryError
+from .io.mesh import load_mesh
+from .paths import jam_knee_dir
+
+BODIES = ("femur", "tibia", "patella", "meniscus_medial", "meniscus_lateral")
+ROLES = ("femur_cartilage", "tibia_cartilage_medial", "tibia_cartilage_lateral",
+         "patella_cartilage", "meniscus_medial", "meniscus_lateral",
+         "femur_bone", "tibia_bone", "patella_bone")
+
+# Lenhart/Smith OpenSim body names -> ours.
+LENHART_BODIES = {"femur_distal_r": "femur", "tibia_proximal_r": "tibia", "patella_r": "patella",
+                  "meniscus_medial_r": "meniscus_medial", "meniscus_lateral_r": "meniscus_lateral"}
+
+
+@dataclass(frozen=True)
+class Surface:
+    role: str
+    body: str
+    mesh: trimesh.Trimesh  # mm, in the body's frame
+    origin: str  # the file read, or how it was derived
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A body frame in the femur frame: x_femur = rotation @ x_body + translation [mm]."""
+
+    rotation: np.ndarray
+    translation: np.ndarray
+
+    @staticmethod
+    def identity() -> "Pose":
+        return Pose(np.eye(3), np.zeros(3))
+
+    def apply(self, points: np.ndarray) -> np.ndarray:
+        return np.asarray(points, float) @ self.rotation.T + self.translation
+
+
+@dataclass(frozen=True)
+class KneeGeometry:
+    source: str
+    surfaces: MappingProxyType
+    reference_poses: MappingProxyType  # body -> Pose at the imaging pose
+    notes: tuple[str, ...] = ()
+    landmarks: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+
+    def surface(self, role: str) -> Surface:
+        if role not in self.surfaces:
+            raise GeometryError(f"knee '{self.source}' has no surface '{role}'",
+                                expected="one of " + ", ".join(self.surfaces))
+        return self.surfaces[role]
+
+    def in_femur_frame(self, role: str) -> trimesh.Trimesh:
+        """The surface placed at the reference pose, in the femur frame."""
+        s = self.surface(role)
+        pose = self.reference_poses[s.body]
+        m = s.mesh.copy()
+        m.vertices = pose.apply(m.vertices)
+        return m
+
+
+def face_components(mesh: trimesh.Trimesh) -> list[np.ndarray]:
+    """Face index arrays of the mesh's edge-connected pieces, largest first."""
+    n = len(mesh.faces)
+    adj = mesh.face_adjacency
+    graph = sp.coo_matrix((np.ones(len(adj)), (adj[:, 0], adj[:, 1])), shape=(n, n))
+    k, labels = connected_components(graph, directed=False)
+    parts = [np.flatnonzero(labels == i) for i in range(k)]
+    return sorted(parts, key=len, reverse=True)
+
+
+def split_medial_lateral(mesh: trimesh.Trimesh, *, source: str) -> tuple[trimesh.Trimesh, trimesh.Trimesh]:
+    """Split a tibial cartilage mesh of two plateaus into (medial, lateral) by its two largest
+    pieces; medial is the one at smaller z (z lateral for a right knee)."""
+    parts = face_components(mesh)
+    if len(parts) < 2 or len(parts[1]) < 0.2 * len(parts[0]):
+        raise GeometryError("tibial cartilage is not two separate plateaus", file=source,
+                            expected="two edge-connected pieces (medial and lateral)",
+                            got=f"{len(parts)} piece(s)")
+    a, b = (mesh.submesh([p], append=True, repair=False) for p in parts[:2])
+    return (a, b) if a.triangles_center[:, 2].mean() < b.triangles_center[:, 2].mean() else (b, a)
+
+
+def lenhart2015(*, femoral_cartilage_thickness: float = 2.0, data_dir: Path | None = None) -> KneeGeometry:
+    """The Lenhart 2015 / Smith 2019 MRI knee from ``../shared/data/jam_healthy_knee``.
+
+    Meshes are in metres in their OpenSim body frames; reference poses come from the models'
+    joint default coordinates (``smith2019.osim``, which adds the menisci). The data set lacks a
+    femoral cartilage surface: it is the subchondral bone offset along its vertex normals.
+    """
+    from .anatomy.cartilage import offset_surface
+    from .io.osim import child_pose_in_parent_body, read_osim
+
+    d = Path(data_dir) if data_dir else jam_knee_dir()
+    if not d.is_dir():
+        raise GeometryError("real knee data folder not found", file=d,
+                            expected="../shared/data/jam_healthy_knee (or $KNEEEXU_SHARED_DATA)")
+    # The knee and patellofemoral joints at Lenhart's default (all-zero knee) coordinates give
+    # the imaging pose; smith2019.osim (which sets a settled knee pose) adds the menisci, placed
+    # on the tibia by their own joints.
+    lenhart = read_osim(d / "lenhart2015.osim")
+    smith = read_osim(d / "smith2019.osim")
+    poses = {"femur": Pose.identity()}
+    for model in (lenhart, smith):
+        for joint in model.joints.values():
+            child = LENHART_BODIES.get(joint.child.body)
+            if joint.parent.body == "femur_distal_r" and child and child not in poses:
+                poses[child] = Pose(*child_pose_in_parent_body(joint))
+    for joint in smith.joints.values():
+        child = LENHART_BODIES.get(joint.child.body)
+        if joint.parent.body == "tibia_proximal_r" and child:
+            r, t = child_pose_in_parent_body(joint)
+            tib = poses["tibia"]
+            poses[child] = Pose(tib.rotation @ r, tib.apply(t))
+    missing = [b for b in BODIES if b not in poses]
+    if missing:
+        raise GeometryError(f"no joint places bodies {missing}", file=d / "smith2019.osim")
+
+    def read(name):
+        return load_mesh(d / name, units="m")
+
+    surfaces = {}
+    thickness = femoral_cartilage_thickness
+    bone = read("lenhart2015-R-femur-subchondral-bone.stl")
+    surfaces["femur_cartilage"] = Surface(
+        "femur_cartilage", "femur", offset_surface(bone, thickness),
+        f"lenhart2015-R-femur-subchondral-bone.stl offset {thickness:g} mm along vertex normals")
+    med, lat = split_medial_lateral(read("lenhart2015-R-tibia-cartilage.stl"),
+                                    source=str(d / "lenhart2015-R-tibia-cartilage.stl"))
+    surfaces["tibia_cartilage_medial"] = Surface("tibia_cartilage_medial", "tibia", med,
+                                                 "lenhart2015-R-tibia-cartilage.stl (medial piece)")
+    surfaces["tibia_cartilage_lateral"] = Surface("tibia_cartilage_lateral", "tibia", lat,
+                                                  "lenhart2015-R-tibia-cartilage.stl (lateral piece)")
+    for role, body, name in [("patella_cartilage", "patella", "lenhart2015-R-patella-cartilage.stl"),
+                             ("patella_bone", "patella", "lenhart2015-R-patella-bone.stl"),
+                             ("tibia_bone", "tibia", "lenhart2015-R-tibia-bone.stl"),
+                             ("meniscus_medial", "meniscus_medial", "smith2019-R-medial-meniscus.stl"),
+                             ("meniscus_lateral", "meniscus_lateral", "smith2019-R-lateral-meniscus.stl")]:
+        surfaces[role] = Surface(role, body, read(name), name)
+    notes = (f"femoral cartilage is not in the data set: built by offsetting "
+             f"lenhart2015-R-femur-subchondral-bone.stl by {thickness:g} mm along its vertex normals",
+             "reference pose: lenhart2015.osim knee and patellofemoral joint defaults; menisci "
+             "placed on the tibia by smith2019.osim's meniscus joints",
+             "source: Lenhart et al. 2015, Smith et al. 2019 (jam-resources, Apache-2.0)")
+    return KneeGeometry("lenhart2015", MappingProxyType(surfaces), MappingProxyType(poses), notes)
