@@ -40,7 +40,7 @@ PATCH, ELEMENT, ELASTIC_FOUNDATION = 0, 1, 2
 MODES = {"patch": PATCH, "element": ELEMENT, "elastic_foundation": ELASTIC_FOUNDATION}
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, inline="always")
 def _trilinear(values, origin, inv_h, band, x, y, z):
     """(d, gx, gy, gz, hxy, hxz, hyz) at (x, y, z); see sdf.trilinear_numpy (same operations)."""
     nx, ny, nz = values.shape
@@ -307,8 +307,23 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
     vrel = np.empty(3)
     hm = np.empty(3)
 
+    # Screen every point inline first: a call with array arguments costs ~200 ns in reference
+    # counting, ten times the distance lookup, so only penetrating points pay for it.
+    depth = np.empty(npts)
+    for i in range(npts):
+        s0, s1, s2 = points[i, 0], points[i, 1], points[i, 2]
+        r0 = pb[0] + Rb[0, 0] * s0 + Rb[0, 1] * s1 + Rb[0, 2] * s2 - pa[0]
+        r1 = pb[1] + Rb[1, 0] * s0 + Rb[1, 1] * s1 + Rb[1, 2] * s2 - pa[1]
+        r2 = pb[2] + Rb[2, 0] * s0 + Rb[2, 1] * s1 + Rb[2, 2] * s2 - pa[2]
+        depth[i] = _trilinear(values, origin, inv_h, band,
+                              Ra[0, 0] * r0 + Ra[1, 0] * r1 + Ra[2, 0] * r2,
+                              Ra[0, 1] * r0 + Ra[1, 1] * r1 + Ra[2, 1] * r2,
+                              Ra[0, 2] * r0 + Ra[1, 2] * r1 + Ra[2, 2] * r2)[0]
+
     if mode != PATCH:
         for i in range(npts):
+            if depth[i] >= 0.0:
+                continue
             ok, gn, delta, rate = _point_state(
                 values, origin, inv_h, band, points[i], normals[i], pa, Ra, pb, Rb,
                 va, wa, vb, wb, x, G, n, vrel, hm)
@@ -354,6 +369,8 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
     rdelta = np.zeros(n_regions)
     rrate = np.zeros(n_regions)
     for i in range(npts):
+        if depth[i] >= 0.0:
+            continue
         ok, gn, delta, rate = _point_state(
             values, origin, inv_h, band, points[i], normals[i], pa, Ra, pb, Rb,
             va, wa, vb, wb, x, G, n, vrel, hm)
