@@ -24,7 +24,7 @@ from .io.mesh import load_mesh
 from .paths import jam_knee_dir
 
 BODIES = ("femur", "tibia", "patella", "meniscus_medial", "meniscus_lateral")
-ROLES = ("femur_cartilage", "tibia_cartilage_medial", "tibia_cartilage_lateral",
+ROLES = ("femur_cartilage", "tibia_cartilage", "tibia_cartilage_medial", "tibia_cartilage_lateral",
          "patella_cartilage", "meniscus_medial", "meniscus_lateral",
          "femur_bone", "tibia_bone", "patella_bone")
 
@@ -61,8 +61,21 @@ class KneeGeometry:
     source: str
     surfaces: MappingProxyType
     reference_poses: MappingProxyType  # body -> Pose at the imaging pose
+    # Knee flexion: tibia rotates by +angle about this axis (point [mm], unit direction) in the
+    # femur frame, so that flexion moves the distal tibia posteriorly.
+    flexion_axis: tuple = ((0.0, 0.0, 0.0), (0.0, 0.0, -1.0))
     notes: tuple[str, ...] = ()
     landmarks: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+
+    def flexed_pose(self, body: str, angle: float) -> Pose:
+        """``body``'s reference pose with the knee flexed by ``angle`` [rad] as a rigid rotation
+        about the flexion axis (the femur, and bodies carried by it, stay put)."""
+        base = self.reference_poses[body]
+        if body in ("femur", "patella"):
+            return base
+        point, direction = (np.asarray(v, float) for v in self.flexion_axis)
+        r = rotation_about(direction, angle)
+        return Pose(r @ base.rotation, r @ (base.translation - point) + point)
 
     def surface(self, role: str) -> Surface:
         if role not in self.surfaces:
@@ -77,6 +90,13 @@ class KneeGeometry:
         m = s.mesh.copy()
         m.vertices = pose.apply(m.vertices)
         return m
+
+
+def rotation_about(direction, angle: float) -> np.ndarray:
+    """Rotation matrix of ``angle`` [rad] about unit ``direction`` (right hand)."""
+    a = np.asarray(direction, float) / np.linalg.norm(direction)
+    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
 
 
 def face_components(mesh: trimesh.Trimesh) -> list[np.ndarray]:
@@ -99,6 +119,16 @@ def split_medial_lateral(mesh: trimesh.Trimesh, *, source: str) -> tuple[trimesh
                             got=f"{len(parts)} piece(s)")
     a, b = (mesh.submesh([p], append=True, repair=False) for p in parts[:2])
     return (a, b) if a.triangles_center[:, 2].mean() < b.triangles_center[:, 2].mean() else (b, a)
+
+
+def load_knee(spec) -> KneeGeometry:
+    """The knee a scenario's ``geometry`` section names."""
+    if spec.knee == "lenhart2015":
+        return lenhart2015(femoral_cartilage_thickness=spec.femoral_cartilage_thickness)
+    if spec.knee == "default":
+        return default_knee()
+    raise GeometryError(f"unknown knee '{spec.knee}'", key="geometry.knee",
+                        expected="default or lenhart2015")
 
 
 def lenhart2015(*, femoral_cartilage_thickness: float = 2.0, data_dir: Path | None = None) -> KneeGeometry:
@@ -145,8 +175,10 @@ def lenhart2015(*, femoral_cartilage_thickness: float = 2.0, data_dir: Path | No
     surfaces["femur_cartilage"] = Surface(
         "femur_cartilage", "femur", offset_surface(bone, thickness),
         f"lenhart2015-R-femur-subchondral-bone.stl offset {thickness:g} mm along vertex normals")
-    med, lat = split_medial_lateral(read("lenhart2015-R-tibia-cartilage.stl"),
-                                    source=str(d / "lenhart2015-R-tibia-cartilage.stl"))
+    tibial = read("lenhart2015-R-tibia-cartilage.stl")
+    surfaces["tibia_cartilage"] = Surface("tibia_cartilage", "tibia", tibial,
+                                          "lenhart2015-R-tibia-cartilage.stl")
+    med, lat = split_medial_lateral(tibial, source=str(d / "lenhart2015-R-tibia-cartilage.stl"))
     surfaces["tibia_cartilage_medial"] = Surface("tibia_cartilage_medial", "tibia", med,
                                                  "lenhart2015-R-tibia-cartilage.stl (medial piece)")
     surfaces["tibia_cartilage_lateral"] = Surface("tibia_cartilage_lateral", "tibia", lat,
@@ -162,4 +194,9 @@ def lenhart2015(*, femoral_cartilage_thickness: float = 2.0, data_dir: Path | No
              "reference pose: lenhart2015.osim knee and patellofemoral joint defaults; menisci "
              "placed on the tibia by smith2019.osim's meniscus joints",
              "source: Lenhart et al. 2015, Smith et al. 2019 (jam-resources, Apache-2.0)")
-    return KneeGeometry("lenhart2015", MappingProxyType(surfaces), MappingProxyType(poses), notes)
+    flex = lenhart.joints["knee_r"].spatial_transform[0]
+    # OpenSim's knee_flex_r drives rotation1 with slope -1 about +z: flexion is about -z.
+    direction = np.sign(flex.function.slope) * np.asarray(flex.axis, float)
+    axis = ((0.0, 0.0, 0.0), tuple(direction))
+    return KneeGeometry("lenhart2015", MappingProxyType(surfaces), MappingProxyType(poses),
+                        axis, notes)

@@ -38,6 +38,9 @@ class ContactPair:
     point_surface: str  # e.g. "tibia_cartilage_medial"
     mode: Literal["patch", "element", "elastic_foundation"]
     law: ContactLaw
+    # Element mode: the point surface is cut into element_size x element_size patches (the
+    # source's 3 mm x 3 mm patellar grid), each its own contact at its centre.
+    element_size: float = field(default=3.0, metadata=_q("mm", positive=True))
     enabled: bool = True
 
 

@@ -85,7 +85,7 @@ def _trilinear(values, origin, inv_h, band, x, y, z):
     return d, gx * inv_h, gy * inv_h, gz * inv_h, hxy * ih2, hxz * ih2, hyz * ih2
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, inline="always")
 def _hertz(delta, rate, k, expo, bmax, dmax):
     """(F [N], dF/dδ [N/mm], dF/dδ̇ [N·s/mm]) of kδⁿ + B(δ)δ̇, δ > 0; zeros where clamped."""
     s = delta / dmax
@@ -99,7 +99,7 @@ def _hertz(delta, rate, k, expo, bmax, dmax):
     return f, k * expo * delta ** (expo - 1.0) + bmax * dstep * rate, bmax * step
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, inline="always")
 def _foundation(delta, rate, area, kef, cef, dmax):
     """(F [N], dF/dδ, dF/dδ̇) of area·(K_ef δ + c S(δ) δ̇); zeros where the pressure is clamped."""
     s = delta / dmax
@@ -190,64 +190,11 @@ def _unit_derivative(n, norm, dv, out):
             out[a, c] = (dv[a, c] - n[a] * s) / norm
 
 
-@njit(cache=True, fastmath=False)
-def _point_state(values, origin, inv_h, band, s, sn, pa, Ra, pb, Rb, va, wa, vb, wb,
-                 x, G, n, vrel, hm):
-    """Geometry of one B point into the work arrays x, G, n, v_rel, hm (mixed Hessian, A frame).
-
-    Returns (active, |G|, δ, δ̇). Work arrays instead of fresh ones: this runs for every point
-    and an allocation costs as much as the rest of a non-penetrating point's work.
-    """
-    for a in range(3):
-        x[a] = pb[a] + Rb[a, 0] * s[0] + Rb[a, 1] * s[1] + Rb[a, 2] * s[2]
-    r0, r1, r2 = x[0] - pa[0], x[1] - pa[1], x[2] - pa[2]
-    xl = Ra[0, 0] * r0 + Ra[1, 0] * r1 + Ra[2, 0] * r2
-    yl = Ra[0, 1] * r0 + Ra[1, 1] * r1 + Ra[2, 1] * r2
-    zl = Ra[0, 2] * r0 + Ra[1, 2] * r1 + Ra[2, 2] * r2
-    d, gx, gy, gz, hxy, hxz, hyz = _trilinear(values, origin, inv_h, band, xl, yl, zl)
-    if d >= 0.0:
-        return False, 0.0, 0.0, 0.0
-    for a in range(3):
-        G[a] = Ra[a, 0] * gx + Ra[a, 1] * gy + Ra[a, 2] * gz
-    gn = np.sqrt(G[0] * G[0] + G[1] * G[1] + G[2] * G[2])
-    if gn < 1e-12:  # clamped deep region: no direction to push along
-        return False, 0.0, 0.0, 0.0
-    for a in range(3):
-        n[a] = G[a] / gn
-    facing = 0.0
-    for a in range(3):
-        facing += (Rb[a, 0] * sn[0] + Rb[a, 1] * sn[1] + Rb[a, 2] * sn[2]) * n[a]
-    if facing >= 0.0:
-        return False, 0.0, 0.0, 0.0
-    rbx, rby, rbz = x[0] - pb[0], x[1] - pb[1], x[2] - pb[2]
-    vrel[0] = vb[0] + wb[1] * rbz - wb[2] * rby - (va[0] + wa[1] * r2 - wa[2] * r1)
-    vrel[1] = vb[1] + wb[2] * rbx - wb[0] * rbz - (va[1] + wa[2] * r0 - wa[0] * r2)
-    vrel[2] = vb[2] + wb[0] * rby - wb[1] * rbx - (va[2] + wa[0] * r1 - wa[1] * r0)
-    rate = -(G[0] * vrel[0] + G[1] * vrel[1] + G[2] * vrel[2])
-    hm[0], hm[1], hm[2] = hxy, hxz, hyz
-    return True, gn, -d, rate
-
-
-@njit(cache=True, fastmath=False)
-def _add_wrench(wrench, f, at, pa, pb):
-    """Force f on B at global point ``at`` (−f on A): rows (F_A, T_A, F_B, T_B)."""
-    ra0, ra1, ra2 = at[0] - pa[0], at[1] - pa[1], at[2] - pa[2]
-    rb0, rb1, rb2 = at[0] - pb[0], at[1] - pb[1], at[2] - pb[2]
-    for a in range(3):
-        wrench[a] -= f[a]
-        wrench[6 + a] += f[a]
-    wrench[3] -= ra1 * f[2] - ra2 * f[1]
-    wrench[4] -= ra2 * f[0] - ra0 * f[2]
-    wrench[5] -= ra0 * f[1] - ra1 * f[0]
-    wrench[9] += rb1 * f[2] - rb2 * f[1]
-    wrench[10] += rb2 * f[0] - rb0 * f[2]
-    wrench[11] += rb0 * f[1] - rb1 * f[0]
-
-
 @njit(f"void({_M}, {_V}, {_V}, {_V}, {_V}, {_M}, {_M}, boolean, {_M}, {_M})", cache=True,
       fastmath=False)
 def _add_wrench_jacobian(jac, f, at, pa, pb, dat, df, poses, dra, drb):
-    """Derivative of _add_wrench's output given d(at)/dq (3,12) and df/dq (3,12).
+    """Add the derivative of the wrench of force f on B at ``at`` (−f on A at ``at``), given
+    d(at)/dq (3,12) and df/dq (3,12), to ``jac``.
 
     T_A = −(at − p_A)×f, T_B = (at − p_B)×f. For pose columns (``poses``) p_A moves with u_A and
     p_B with u_B; for velocity columns the reference points stay. dra, drb: (3,12) work arrays.
@@ -278,7 +225,6 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
     region carries no force); jac (12, 12); jac_vel (12, 12)) — see the module docstring.
     """
     npts = points.shape[0]
-    wrench = np.zeros(12)
     pen = np.zeros(npts)
     pressure = np.zeros(npts)
     pforce = np.zeros((npts, 3))
@@ -287,6 +233,66 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
     rweight = np.zeros(n_regions)
     jac = np.zeros((12, 12))
     jacv = np.zeros((12, 12))
+
+    # Pass 1, all points, scalar code only: a helper call with array arguments costs ~150 ns of
+    # reference counting, ten times a distance lookup. Penetrating, facing points are packed
+    # into the compact arrays below (m of them).
+    act = np.empty(npts, dtype=np.int64)
+    X = np.empty((npts, 3))
+    GG = np.empty((npts, 3))
+    NN = np.empty((npts, 3))
+    VR = np.empty((npts, 3))
+    HM = np.empty((npts, 3))
+    GN = np.empty(npts)
+    DEL = np.empty(npts)
+    RATE = np.empty(npts)
+    m = 0
+    for i in range(npts):
+        s0, s1, s2 = points[i, 0], points[i, 1], points[i, 2]
+        x0 = pb[0] + Rb[0, 0] * s0 + Rb[0, 1] * s1 + Rb[0, 2] * s2
+        x1 = pb[1] + Rb[1, 0] * s0 + Rb[1, 1] * s1 + Rb[1, 2] * s2
+        x2 = pb[2] + Rb[2, 0] * s0 + Rb[2, 1] * s1 + Rb[2, 2] * s2
+        r0, r1, r2 = x0 - pa[0], x1 - pa[1], x2 - pa[2]
+        d, gx, gy, gz, hxy, hxz, hyz = _trilinear(
+            values, origin, inv_h, band,
+            Ra[0, 0] * r0 + Ra[1, 0] * r1 + Ra[2, 0] * r2,
+            Ra[0, 1] * r0 + Ra[1, 1] * r1 + Ra[2, 1] * r2,
+            Ra[0, 2] * r0 + Ra[1, 2] * r1 + Ra[2, 2] * r2)
+        if d >= 0.0:
+            continue
+        G0 = Ra[0, 0] * gx + Ra[0, 1] * gy + Ra[0, 2] * gz
+        G1 = Ra[1, 0] * gx + Ra[1, 1] * gy + Ra[1, 2] * gz
+        G2 = Ra[2, 0] * gx + Ra[2, 1] * gy + Ra[2, 2] * gz
+        gn = np.sqrt(G0 * G0 + G1 * G1 + G2 * G2)
+        if gn < 1e-12:  # clamped deep region: no direction to push along
+            continue
+        n0, n1, n2 = G0 / gn, G1 / gn, G2 / gn
+        q0, q1, q2 = normals[i, 0], normals[i, 1], normals[i, 2]
+        facing = ((Rb[0, 0] * q0 + Rb[0, 1] * q1 + Rb[0, 2] * q2) * n0
+                  + (Rb[1, 0] * q0 + Rb[1, 1] * q1 + Rb[1, 2] * q2) * n1
+                  + (Rb[2, 0] * q0 + Rb[2, 1] * q1 + Rb[2, 2] * q2) * n2)
+        if facing >= 0.0:
+            continue
+        b0, b1, b2 = x0 - pb[0], x1 - pb[1], x2 - pb[2]
+        v0 = vb[0] + wb[1] * b2 - wb[2] * b1 - (va[0] + wa[1] * r2 - wa[2] * r1)
+        v1 = vb[1] + wb[2] * b0 - wb[0] * b2 - (va[1] + wa[2] * r0 - wa[0] * r2)
+        v2 = vb[2] + wb[0] * b1 - wb[1] * b0 - (va[2] + wa[0] * r1 - wa[1] * r0)
+        act[m] = i
+        X[m, 0], X[m, 1], X[m, 2] = x0, x1, x2
+        GG[m, 0], GG[m, 1], GG[m, 2] = G0, G1, G2
+        NN[m, 0], NN[m, 1], NN[m, 2] = n0, n1, n2
+        VR[m, 0], VR[m, 1], VR[m, 2] = v0, v1, v2
+        HM[m, 0], HM[m, 1], HM[m, 2] = hxy, hxz, hyz
+        GN[m] = gn
+        DEL[m] = -d
+        RATE[m] = -(G0 * v0 + G1 * v1 + G2 * v2)
+        pen[i] = -d
+        m += 1
+
+    # Sums of f and of (x − p_B)×f over the applied forces give the wrench of both bodies.
+    fs0 = fs1 = fs2 = 0.0
+    ts0 = ts1 = ts2 = 0.0
+    # Jacobian work arrays.
     dX = np.zeros((3, 12))
     dG = np.zeros((3, 12))
     ddel = np.zeros(12)
@@ -301,161 +307,154 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
     dV = np.zeros((3, 12))
     Hg = np.zeros((3, 3))
     f = np.empty(3)
-    x = np.empty(3)
-    G = np.empty(3)
-    n = np.empty(3)
-    vrel = np.empty(3)
-    hm = np.empty(3)
-
-    # Screen every point inline first: a call with array arguments costs ~200 ns in reference
-    # counting, ten times the distance lookup, so only penetrating points pay for it.
-    depth = np.empty(npts)
-    for i in range(npts):
-        s0, s1, s2 = points[i, 0], points[i, 1], points[i, 2]
-        r0 = pb[0] + Rb[0, 0] * s0 + Rb[0, 1] * s1 + Rb[0, 2] * s2 - pa[0]
-        r1 = pb[1] + Rb[1, 0] * s0 + Rb[1, 1] * s1 + Rb[1, 2] * s2 - pa[1]
-        r2 = pb[2] + Rb[2, 0] * s0 + Rb[2, 1] * s1 + Rb[2, 2] * s2 - pa[2]
-        depth[i] = _trilinear(values, origin, inv_h, band,
-                              Ra[0, 0] * r0 + Ra[1, 0] * r1 + Ra[2, 0] * r2,
-                              Ra[0, 1] * r0 + Ra[1, 1] * r1 + Ra[2, 1] * r2,
-                              Ra[0, 2] * r0 + Ra[1, 2] * r1 + Ra[2, 2] * r2)[0]
 
     if mode != PATCH:
-        for i in range(npts):
-            if depth[i] >= 0.0:
-                continue
-            ok, gn, delta, rate = _point_state(
-                values, origin, inv_h, band, points[i], normals[i], pa, Ra, pb, Rb,
-                va, wa, vb, wb, x, G, n, vrel, hm)
-            if not ok:
-                continue
-            pen[i] = delta
+        for j in range(m):
+            i = act[j]
             if mode == ELEMENT:
-                F, Fd, Fr = _hertz(delta, rate, k, expo, bmax, dmax)
+                F, Fd, Fr = _hertz(DEL[j], RATE[j], k, expo, bmax, dmax)
             else:
-                F, Fd, Fr = _foundation(delta, rate, areas[i], kef, cef, dmax)
+                F, Fd, Fr = _foundation(DEL[j], RATE[j], areas[i], kef, cef, dmax)
             if F == 0.0:
                 continue
-            for a in range(3):
-                f[a] = F * n[a]
-                pforce[i, a] = f[a]
-                rforce[labels[i], a] += f[a]
-                rcentre[labels[i], a] += F * x[a]
-            rweight[labels[i]] += F
+            r = labels[i]
+            f0, f1, f2 = F * NN[j, 0], F * NN[j, 1], F * NN[j, 2]
+            pforce[i, 0], pforce[i, 1], pforce[i, 2] = f0, f1, f2
             pressure[i] = F / areas[i]
-            _add_wrench(wrench, f, x, pa, pb)
+            rforce[r, 0] += f0
+            rforce[r, 1] += f1
+            rforce[r, 2] += f2
+            rcentre[r, 0] += F * X[j, 0]
+            rcentre[r, 1] += F * X[j, 1]
+            rcentre[r, 2] += F * X[j, 2]
+            rweight[r] += F
+            b0, b1, b2 = X[j, 0] - pb[0], X[j, 1] - pb[1], X[j, 2] - pb[2]
+            fs0 += f0
+            fs1 += f1
+            fs2 += f2
+            ts0 += b1 * f2 - b2 * f1
+            ts1 += b2 * f0 - b0 * f2
+            ts2 += b0 * f1 - b1 * f0
             if want_jac:
-                _point_derivs(x, pa, pb, Ra, G, hm, vrel, wa, wb, dX, dG, ddel, drate, dV, Hg)
-                _unit_derivative(n, gn, dG, dn)
+                f[0], f[1], f[2] = f0, f1, f2
+                xj = X[j]
+                nj = NN[j]
+                _point_derivs(xj, pa, pb, Ra, GG[j], HM[j], VR[j], wa, wb,
+                              dX, dG, ddel, drate, dV, Hg)
+                _unit_derivative(nj, GN[j], dG, dn)
                 for a in range(3):
                     for c in range(12):
-                        df[a, c] = n[a] * (Fd * ddel[c] + Fr * drate[c]) + F * dn[a, c]
+                        df[a, c] = nj[a] * (Fd * ddel[c] + Fr * drate[c]) + F * dn[a, c]
                         # δ̇ depends on the velocities as δ on the poses: ∂δ̇/∂(v,ω) = ∂δ/∂q.
-                        dfv[a, c] = n[a] * Fr * ddel[c]
-                for a in range(3):
+                        dfv[a, c] = nj[a] * Fr * ddel[c]
                     dx[a, 6 + a] = 1.0
                     for c in range(3):
                         dx[a, 9 + c] = dX[a, 9 + c]
-                _add_wrench_jacobian(jac, f, x, pa, pb, dx, df, True, w1, w2)
-                _add_wrench_jacobian(jacv, f, x, pa, pb, zero3, dfv, False, w1, w2)
+                _add_wrench_jacobian(jac, f, xj, pa, pb, dx, df, True, w1, w2)
+                _add_wrench_jacobian(jacv, f, xj, pa, pb, zero3, dfv, False, w1, w2)
         for r in range(n_regions):
             for a in range(3):
                 rcentre[r, a] = rcentre[r, a] / rweight[r] if rweight[r] > 0.0 else np.nan
-        return wrench, pen, pressure, pforce, rforce, rcentre, jac, jacv
+    else:
+        # PATCH: region sums over the penetrating points, then one force per region.
+        rnormal = np.zeros((n_regions, 3))
+        rdeep = np.full(n_regions, -1)
+        rdelta = np.zeros(n_regions)
+        rrate = np.zeros(n_regions)
+        for j in range(m):
+            r = labels[act[j]]
+            delta = DEL[j]
+            rweight[r] += delta
+            for a in range(3):
+                rcentre[r, a] += delta * X[j, a]
+                rnormal[r, a] += delta * NN[j, a]
+            if delta > rdelta[r]:
+                rdelta[r] = delta
+                rrate[r] = RATE[j]
+                rdeep[r] = j
+        rF = np.zeros(n_regions)
+        rFd = np.zeros(n_regions)
+        rFr = np.zeros(n_regions)
+        rnn = np.zeros(n_regions)
+        for r in range(n_regions):
+            if rdeep[r] >= 0:
+                for a in range(3):
+                    rcentre[r, a] /= rweight[r]
+                nn = np.sqrt(rnormal[r, 0] ** 2 + rnormal[r, 1] ** 2 + rnormal[r, 2] ** 2)
+                rnn[r] = nn
+                for a in range(3):
+                    rnormal[r, a] /= nn
+                rF[r], rFd[r], rFr[r] = _hertz(rdelta[r], rrate[r], k, expo, bmax, dmax)
+            if rF[r] == 0.0:
+                for a in range(3):
+                    rcentre[r, a] = np.nan
+                continue
+            f0, f1, f2 = rF[r] * rnormal[r, 0], rF[r] * rnormal[r, 1], rF[r] * rnormal[r, 2]
+            rforce[r, 0], rforce[r, 1], rforce[r, 2] = f0, f1, f2
+            b0, b1, b2 = rcentre[r, 0] - pb[0], rcentre[r, 1] - pb[1], rcentre[r, 2] - pb[2]
+            fs0 += f0
+            fs1 += f1
+            fs2 += f2
+            ts0 += b1 * f2 - b2 * f1
+            ts1 += b2 * f0 - b0 * f2
+            ts2 += b0 * f1 - b1 * f0
+        for j in range(m):
+            i = act[j]
+            r = labels[i]
+            if rF[r] > 0.0:
+                share = rF[r] * DEL[j] / rweight[r]
+                for a in range(3):
+                    pforce[i, a] = share * rnormal[r, a]
+                pressure[i] = share / areas[i]
+        if want_jac:
+            # Derivatives of the region sums: centroid, normal sum, deepest point's δ and δ̇.
+            dcen = np.zeros((n_regions, 3, 12))
+            dnsum = np.zeros((n_regions, 3, 12))
+            ddeep = np.zeros((n_regions, 12))
+            drdeep = np.zeros((n_regions, 12))
+            for j in range(m):
+                r = labels[act[j]]
+                if rF[r] == 0.0:
+                    continue
+                nj = NN[j]
+                _point_derivs(X[j], pa, pb, Ra, GG[j], HM[j], VR[j], wa, wb,
+                              dX, dG, ddel, drate, dV, Hg)
+                _unit_derivative(nj, GN[j], dG, dn)
+                W = rweight[r]
+                delta = DEL[j]
+                for a in range(3):
+                    for c in range(12):
+                        dxc = (1.0 if c == 6 + a else 0.0) + (dX[a, c] if c >= 9 else 0.0)
+                        dcen[r, a, c] += (delta * dxc + (X[j, a] - rcentre[r, a]) * ddel[c]) / W
+                        dnsum[r, a, c] += delta * dn[a, c] + nj[a] * ddel[c]
+                if j == rdeep[r]:
+                    for c in range(12):
+                        ddeep[r, c] = ddel[c]
+                        drdeep[r, c] = drate[c]
+            nr = np.empty(3)
+            for r in range(n_regions):
+                if rF[r] == 0.0:
+                    continue
+                for a in range(3):
+                    nr[a] = rnormal[r, a]
+                _unit_derivative(nr, rnn[r], dnsum[r], dn)
+                for a in range(3):
+                    f[a] = rF[r] * nr[a]
+                    for c in range(12):
+                        df[a, c] = (nr[a] * (rFd[r] * ddeep[r, c] + rFr[r] * drdeep[r, c])
+                                    + rF[r] * dn[a, c])
+                        dfv[a, c] = nr[a] * rFr[r] * ddeep[r, c]
+                _add_wrench_jacobian(jac, f, rcentre[r], pa, pb, dcen[r], df, True, w1, w2)
+                _add_wrench_jacobian(jacv, f, rcentre[r], pa, pb, zero3, dfv, False, w1, w2)
 
-    # PATCH: pass 1 gathers the region sums, pass 2 applies one force per region.
-    rnormal = np.zeros((n_regions, 3))
-    rdeep = np.full(n_regions, -1)
-    rdelta = np.zeros(n_regions)
-    rrate = np.zeros(n_regions)
-    for i in range(npts):
-        if depth[i] >= 0.0:
-            continue
-        ok, gn, delta, rate = _point_state(
-            values, origin, inv_h, band, points[i], normals[i], pa, Ra, pb, Rb,
-            va, wa, vb, wb, x, G, n, vrel, hm)
-        if not ok:
-            continue
-        r = labels[i]
-        pen[i] = delta
-        rweight[r] += delta
-        for a in range(3):
-            rcentre[r, a] += delta * x[a]
-            rnormal[r, a] += delta * n[a]
-        if delta > rdelta[r]:
-            rdelta[r] = delta
-            rrate[r] = rate
-            rdeep[r] = i
-    rF = np.zeros(n_regions)
-    rFd = np.zeros(n_regions)
-    rFr = np.zeros(n_regions)
-    rnn = np.zeros(n_regions)
-    for r in range(n_regions):
-        if rdeep[r] < 0:
-            for a in range(3):
-                rcentre[r, a] = np.nan
-            continue
-        for a in range(3):
-            rcentre[r, a] /= rweight[r]
-        nn = np.sqrt(rnormal[r, 0] ** 2 + rnormal[r, 1] ** 2 + rnormal[r, 2] ** 2)
-        rnn[r] = nn
-        for a in range(3):
-            rnormal[r, a] /= nn
-        rF[r], rFd[r], rFr[r] = _hertz(rdelta[r], rrate[r], k, expo, bmax, dmax)
-        if rF[r] == 0.0:
-            for a in range(3):
-                rcentre[r, a] = np.nan
-            continue
-        for a in range(3):
-            f[a] = rF[r] * rnormal[r, a]
-            rforce[r, a] = f[a]
-        _add_wrench(wrench, f, rcentre[r], pa, pb)
-    for i in range(npts):
-        r = labels[i]
-        if pen[i] > 0.0 and rF[r] > 0.0:
-            share = rF[r] * pen[i] / rweight[r]
-            for a in range(3):
-                pforce[i, a] = share * rnormal[r, a]
-            pressure[i] = share / areas[i]
-    if not want_jac:
-        return wrench, pen, pressure, pforce, rforce, rcentre, jac, jacv
-
-    # Jacobian of the region forces: sums over each region's penetrating points.
-    dcen = np.zeros((n_regions, 3, 12))
-    dnsum = np.zeros((n_regions, 3, 12))
-    ddeep = np.zeros((n_regions, 12))
-    drdeep = np.zeros((n_regions, 12))
-    for i in range(npts):
-        r = labels[i]
-        if pen[i] == 0.0 or rF[r] == 0.0:
-            continue
-        ok, gn, delta, rate = _point_state(
-            values, origin, inv_h, band, points[i], normals[i], pa, Ra, pb, Rb,
-            va, wa, vb, wb, x, G, n, vrel, hm)
-        _point_derivs(x, pa, pb, Ra, G, hm, vrel, wa, wb, dX, dG, ddel, drate, dV, Hg)
-        _unit_derivative(n, gn, dG, dn)
-        W = rweight[r]
-        for a in range(3):
-            for c in range(12):
-                dxc = (1.0 if c == 6 + a else 0.0) + (dX[a, c] if c >= 9 else 0.0)
-                dcen[r, a, c] += (delta * dxc + (x[a] - rcentre[r, a]) * ddel[c]) / W
-                dnsum[r, a, c] += delta * dn[a, c] + n[a] * ddel[c]
-        if i == rdeep[r]:
-            for c in range(12):
-                ddeep[r, c] = ddel[c]
-                drdeep[r, c] = drate[c]
-    nr = np.empty(3)
-    for r in range(n_regions):
-        if rF[r] == 0.0:
-            continue
-        for a in range(3):
-            nr[a] = rnormal[r, a]
-        _unit_derivative(nr, rnn[r], dnsum[r], dn)
-        for a in range(3):
-            f[a] = rF[r] * nr[a]
-            for c in range(12):
-                df[a, c] = nr[a] * (rFd[r] * ddeep[r, c] + rFr[r] * drdeep[r, c]) + rF[r] * dn[a, c]
-                dfv[a, c] = nr[a] * rFr[r] * ddeep[r, c]
-        _add_wrench_jacobian(jac, f, rcentre[r], pa, pb, dcen[r], df, True, w1, w2)
-        _add_wrench_jacobian(jacv, f, rcentre[r], pa, pb, zero3, dfv, False, w1, w2)
+    # T_A = −Σ(x − p_A)×f = −(Σ(x − p_B)×f + (p_B − p_A)×F_B): summed about p_B, not the
+    # global origin, so no large moments cancel.
+    d0, d1, d2 = pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]
+    wrench = np.empty(12)
+    wrench[0], wrench[1], wrench[2] = -fs0, -fs1, -fs2
+    wrench[3] = -(ts0 + d1 * fs2 - d2 * fs1)
+    wrench[4] = -(ts1 + d2 * fs0 - d0 * fs2)
+    wrench[5] = -(ts2 + d0 * fs1 - d1 * fs0)
+    wrench[6], wrench[7], wrench[8] = fs0, fs1, fs2
+    wrench[9], wrench[10], wrench[11] = ts0, ts1, ts2
     return wrench, pen, pressure, pforce, rforce, rcentre, jac, jacv

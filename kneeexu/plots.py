@@ -1,0 +1,48 @@
+"""PNG plots of the outputs a person looks at. matplotlib with the Agg backend (no screen)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def lines(path: Path, x, series: dict, *, xlabel: str, ylabel: str, title: str = "") -> Path:
+    """One figure, one line per ``series`` entry ``label -> y``."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=110)
+    for label, y in series.items():
+        ax.plot(x[label] if isinstance(x, dict) else x, y, marker=".", label=label)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    ax.grid(alpha=0.3)
+    if len(series) > 1:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return Path(path)
+
+
+def pressure_map(path: Path, points: np.ndarray, pressure: np.ndarray, *, plane=(0, 2),
+                 labels=("x [mm]", "z [mm]"), title: str = "") -> Path:
+    """Scatter of per-point pressure [MPa] over the surface, projected on two body axes."""
+    fig, ax = plt.subplots(figsize=(6.0, 4.6), dpi=110)
+    order = np.argsort(pressure)
+    sc = ax.scatter(points[order, plane[0]], points[order, plane[1]], c=pressure[order], s=6,
+                    cmap="viridis", vmin=0.0, vmax=max(float(pressure.max()), 1e-9))
+    fig.colorbar(sc, ax=ax, label="pressure [MPa]")
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+    ax.set_aspect("equal")
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return Path(path)
