@@ -4,7 +4,9 @@ A tibia-like body (3 kg) hangs from a fixed femur on 30 taut bundles spread over
 and is released with a small velocity, under gravity; generalized-α, h = 1 ms, 1 s simulated,
 the builder's solver settings. Each variant runs 3 times, interleaved, in this one process;
 medians are printed side by side with ratios to the built-in spring. A fourth line repeats the
-symbolic law with ``computeLoadsJacobian = 0`` to show what the default 2 costs without contact.
+symbolic law with ``computeLoadsJacobian = 0`` to show what the default 2 costs without contact,
+and a fifth a Python callback with a scalar (math-only) copy of the law, defined here only, to
+separate Exudyn's callback overhead from the numpy reference law's own cost (~40 µs per call).
 
 Run: ``python benchmarks/ligament_functions.py`` (``--runs N`` to change the repeat count).
 """
@@ -47,10 +49,26 @@ def _parts() -> KneeParts:
     return KneeParts(bodies=(femur, tibia), ligaments=tuple(ligaments))
 
 
+def _scalar_law(spec):
+    """The Blankevoort law on Python floats (benchmark only; the builder calls the numpy
+    reference law)."""
+    l0, k, e1 = spec.l0, spec.stiffness, spec.eps1
+    c_len, c_short = spec.damping_lengthening, spec.damping_shortening
+
+    def blankevoort_scalar(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, force):
+        eps = deltaL / l0
+        if eps <= 0.0:
+            return 0.0
+        spring = 0.25 * k * eps * eps / e1 if eps <= 2.0 * e1 else k * (eps - e1)
+        return max(spring + (c_len if deltaL_t >= 0.0 else c_short) * deltaL_t, 0.0)
+
+    return blankevoort_scalar
+
+
 def _model(variant: str):
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
-    backend = "python" if variant == "python" else "symbolic"
+    backend = "python" if variant.startswith("python") else "symbolic"
     handles = build(mbs, _parts(), ligament_backend=backend)
     if variant == "linear":
         # Exudyn's own spring-damper: k_lin = k/l0 [N/mm] (the law's linear-region slope).
@@ -59,6 +77,10 @@ def _model(variant: str):
             mbs.SetObjectParameter(h.object, "stiffness", h.spec.stiffness / h.spec.l0)
             mbs.SetObjectParameter(h.object, "damping", h.spec.damping_lengthening)
             h.function = None
+    if variant == "python, scalar law":
+        for h in handles.ligaments.values():
+            h.function = _scalar_law(h.spec)
+            mbs.SetObjectParameter(h.object, "springForceUserFunction", h.function)
     return sc, mbs, handles
 
 
@@ -73,7 +95,8 @@ def _run(variant: str) -> tuple[float, float]:
 
 
 def main(runs: int = 3) -> dict[str, float]:
-    variants = ("linear", "symbolic", "python", "symbolic, loads Jacobian 0")
+    variants = ("linear", "symbolic", "python", "symbolic, loads Jacobian 0",
+                "python, scalar law")
     times: dict[str, list[float]] = {v: [] for v in variants}
     iters: dict[str, list[float]] = {v: [] for v in variants}
     for _ in range(runs):
@@ -89,7 +112,9 @@ def main(runs: int = 3) -> dict[str, float]:
         runs_txt = " ".join(f"{x:.1f}" for x in times[v])
         print(f"{v:30s} {med[v]:9.1f} {med[v] / med['linear']:9.2f} "
               f"{statistics.median(iters[v]):15.2f}  {runs_txt}")
-    print(f"python / symbolic = {med['python'] / med['symbolic']:.2f}")
+    print(f"symbolic / linear = {med['symbolic'] / med['linear']:.2f}; "
+          f"python / symbolic = {med['python'] / med['symbolic']:.2f}; "
+          f"python scalar / symbolic = {med['python, scalar law'] / med['symbolic']:.2f}")
     return med
 
 

@@ -143,6 +143,6 @@ def parse_quantity(value, expected_unit: str, *, file=None, key=None) -> float:
 
 
 # Constants in internal units.
-GRAVITY = -9810.0  # mm/s², along -z (or the scenario's vertical axis)
+GRAVITY = -9810.0  # mm/s², along -y (y superior in the knee frame convention)
 DENSITY_BONE = 1.08e-6 * 1e-3  # 1.08e-6 kg/mm³ -> t/mm³
 DENSITY_MENISCUS = to_internal(1100.0, "kg/m^3")  # t/mm³

@@ -36,7 +36,7 @@ MENISCUS_GAP = 0.15           # clearance of the menisci to both cartilages (ext
 MEDIAL_ZC = -(NOTCH_HALF_WIDTH + CONDYLE_WIDTH / 2.0) / 2.0  # condyle centre lines
 LATERAL_ZC = -MEDIAL_ZC
 # Coronal radii of the condyles' articular surfaces.
-CORONAL_R = {"medial": 25.0, "lateral": 22.0}
+CORONAL_R = {"medial": 20.0, "lateral": 18.0}
 # Trochlear groove: position, depth, half-width; lateral facet higher than the medial one.
 GROOVE_Z, GROOVE_DEPTH, GROOVE_HALF_WIDTH, MEDIAL_FACET_DROP = 2.0, 5.5, 17.0, 1.5
 
@@ -45,7 +45,10 @@ TIBIAL_COMPARTMENT = {"medial": ((0.5, -21.0), (22.5, 14.0)),
                       "lateral": ((0.0, 21.0), (20.0, 14.0))}
 # Sagittal and coronal radii of the tibial cartilage surfaces (positive: concave dish,
 # negative: convex), about each compartment's femoral contact point.
-TIBIAL_RADII = {"medial": (100.0, 60.0), "lateral": (-110.0, 90.0)}
+TIBIAL_RADII = {"medial": (100.0, 80.0), "lateral": (-110.0, 90.0)}
+TIBIAL_DISH_DEPTH = 1.2       # the concave part of a tibial surface levels off at this rise
+TIBIAL_RIM_DROP = 2.0         # the periphery under the meniscus slopes down by this much
+PLATEAU_HALF_WIDTH = 35.5     # tibial plateau bone, medial-lateral half-width
 
 
 class Condyle:
@@ -68,7 +71,7 @@ class Condyle:
 
     def _outline(self) -> np.ndarray:
         axis = (0.0, AXIS_Y)
-        distal = arc(self.centre_dist, self.r_dist, 35.0, self.alpha_t)
+        distal = arc(self.centre_dist, self.r_dist, 50.0, self.alpha_t)
         posterior = arc(axis, self.r_post, self.alpha_t, -235.0)[1:]
         return np.vstack([[[17.0, 125.0], [22.0, 85.0]], distal, posterior,
                           [[-15.0, 60.0], [-14.0, 125.0]]])
@@ -172,72 +175,82 @@ def femur_bone_fn(p: np.ndarray) -> np.ndarray:
 FEMUR_BOX = ((-30.0, -6.0, -46.0), (50.0, 124.0, 48.0))
 
 
-def ray_radius(fn, z, alpha, level: float = 0.0, r_min: float = 1.0, r_max: float = 75.0,
-               step: float = 1.0):
+def _outermost_crossing(f, n: int, t_far: float, t_near: float, step: float):
+    """Per line, the crossing of ``f(t) < 0`` nearest to ``t_far`` when marching to ``t_near``.
+
+    ``f`` maps a parameter array (n, k) to values (n, k). Coarse samples are evaluated in one
+    call; the bracket is then bisected to 1e-6 mm. Returns (t (n,), found (n,)).
+    """
+    ts = t_far + np.sign(t_near - t_far) * np.arange(0.0, abs(t_near - t_far) + 1e-9, step)
+    inside = f(np.broadcast_to(ts, (n, len(ts)))) < 0
+    found = inside.any(axis=1)
+    k = np.where(found, inside.argmax(axis=1), 1)
+    t_in = ts[k]
+    t_out = ts[np.maximum(k - 1, 0)]
+    for _ in range(20):
+        mid = 0.5 * (t_in + t_out)
+        m_in = f(mid[:, None])[:, 0] < 0
+        t_in = np.where(m_in, mid, t_in)
+        t_out = np.where(m_in, t_out, mid)
+    return 0.5 * (t_in + t_out), found
+
+
+def ray_radius(fn, z, alpha, level: float = 0.0, r_min: float = 1.0, r_max: float = 70.0):
     """Outermost radius (mm) where ``fn == level`` on rays from the flexion axis.
 
     Rays lie in the sagittal plane at height ``z`` with polar angle ``alpha`` (deg); both are
-    arrays of one shape. Coarse march from outside, then bisection to 1e-6 mm.
+    arrays of one shape.
     """
     z, alpha = np.broadcast_arrays(np.asarray(z, float), np.asarray(alpha, float))
     shape = z.shape
     z, a = z.ravel(), np.radians(alpha.ravel())
-    c, s = np.cos(a), np.sin(a)
+    c, s = np.cos(a)[:, None], np.sin(a)[:, None]
 
     def f(r):
-        return fn(np.column_stack([r * c, AXIS_Y + r * s, z])) - level
+        zz = np.broadcast_to(z[:, None], r.shape)
+        pts = np.stack([r * c, AXIS_Y + r * s, zz], axis=-1).reshape(-1, 3)
+        return fn(pts).reshape(r.shape) - level
 
-    radii = np.arange(r_max, r_min - 1e-9, -step)
-    hi = np.full(z.shape, np.nan)
-    prev_r = np.full(z.shape, r_max)
-    for r in radii:  # outside -> inside: first sample inside brackets the outermost crossing
-        inside = f(np.full(z.shape, r)) < 0
-        new = inside & np.isnan(hi)
-        hi[new] = prev_r[new]
-        prev_r[:] = r
-    if np.any(np.isnan(hi)):
+    r, found = _outermost_crossing(f, len(z), r_max, r_min, 1.0)
+    if not np.all(found):
         raise ValueError("ray_radius: a ray does not meet the surface")
-    lo = hi - step
-    for _ in range(28):
-        mid = 0.5 * (lo + hi)
-        inside = f(mid) < 0
-        lo = np.where(inside, mid, lo)
-        hi = np.where(inside, hi, mid)
-    return (0.5 * (lo + hi)).reshape(shape)
+    return r.reshape(shape)
 
 
-def femur_bottom_y(x, z, y_lo: float = -2.0, y_hi: float = 40.0) -> np.ndarray:
+def femur_bottom_y(x, z, y_lo: float = -2.0, y_hi: float = 30.0) -> np.ndarray:
     """Height (mm) of the femoral articular surface above the points (x, z), +inf if none."""
     x, z = np.broadcast_arrays(np.asarray(x, float), np.asarray(z, float))
     shape = x.shape
-    x, z = x.ravel(), z.ravel()
+    x, z = x.ravel()[:, None], z.ravel()[:, None]
 
     def f(y):
-        return femur_articular_fn(np.column_stack([x, y, z]))
+        pts = np.stack(np.broadcast_arrays(x, y, z), axis=-1).reshape(-1, 3)
+        return femur_articular_fn(pts).reshape(y.shape)
 
-    hi = np.full(x.shape, np.nan)
-    for y0 in np.arange(y_lo, y_hi + 1e-9, 0.5):  # bottom -> top: first sample inside the femur
-        inside = f(np.full(x.shape, y0)) < 0
-        hi[inside & np.isnan(hi)] = y0
-    found = ~np.isnan(hi)
-    hi = np.where(found, hi, y_lo)
-    lo = hi - 0.5
-    for _ in range(28):
-        mid = 0.5 * (lo + hi)
-        inside = f(mid) < 0
-        hi = np.where(inside, mid, hi)
-        lo = np.where(inside, lo, mid)
-    return np.where(found, 0.5 * (lo + hi), np.inf).reshape(shape)
+    y, found = _outermost_crossing(f, len(x), y_lo, y_hi, 1.0)
+    return np.where(found, y, np.inf).reshape(shape)
 
 
 # ----------------------------------------------------------------------------- tibia
 
 
 def tibial_cartilage_top(x, z, side: str):
-    """Height (mm) of a tibial cartilage's articular surface at (x, z)."""
+    """Height (mm) of a tibial cartilage's articular surface at (x, z).
+
+    About the femoral contact point the surface follows the curvatures of ``TIBIAL_RADII``; the
+    concave part levels off at ``TIBIAL_DISH_DEPTH`` and the periphery, where the meniscus sits,
+    slopes down by ``TIBIAL_RIM_DROP`` towards the plateau rim.
+    """
+    x, z = np.asarray(x, float), np.asarray(z, float)
     cx, _, cz = CONTACT[side]
     r_sag, r_cor = TIBIAL_RADII[side]
-    return -TF_GAP + (np.asarray(x) - cx) ** 2 / (2.0 * r_sag) + (np.asarray(z) - cz) ** 2 / (2.0 * r_cor)
+
+    def dish(d, r):
+        q = d * d / (2.0 * abs(r))
+        return np.sign(r) * TIBIAL_DISH_DEPTH * (1.0 - np.exp(-q / TIBIAL_DISH_DEPTH))
+
+    rim = TIBIAL_RIM_DROP * smoothstep(0.55, 1.0, _compartment_q(x, z, side))
+    return -TF_GAP + dish(x - cx, r_sag) + dish(z - cz, r_cor) - rim
 
 
 def _compartment_q(x, z, side: str, grow: float = 0.0):
@@ -258,10 +271,17 @@ def tibia_top_y(x, z):
 
 
 def plateau_outline_sdf(x, z):
-    """Signed distance (mm) to the tibial plateau outline in the transverse plane."""
-    f = ellipse_sdf(x, z, 0.5, -21.0, 23.5, 14.5)
-    f = smin(f, ellipse_sdf(x, z, 0.0, 21.0, 21.0, 14.5), 6.0)
-    return smin(f, ellipse_sdf(x, z, 3.0, 0.0, 20.0, 14.0), 6.0)
+    """Signed distance (mm, approximate) to the tibial plateau outline in the transverse plane.
+
+    A superellipse, longer antero-posteriorly on the medial side, with the shallow posterior
+    intercondylar notch where the PCL inserts below the plateau.
+    """
+    x, z = np.asarray(x, float), np.asarray(z, float)
+    half_ap = 22.5 - 1.5 * np.tanh(z / 12.0)
+    centre_x = 0.5 - 0.5 * np.tanh(z / 12.0)
+    u, v = np.abs(x - centre_x) / half_ap, np.abs(z) / PLATEAU_HALF_WIDTH
+    f = ((u ** 2.6 + v ** 2.6) ** (1.0 / 2.6) - 1.0) * half_ap
+    return smax(f, -ellipse_sdf(x, z, -25.0, 0.0, 6.0, 9.0), 3.0)
 
 
 def _capsule_sdf(p, a, b, r):
@@ -282,7 +302,7 @@ def tibia_bone_fn(p: np.ndarray) -> np.ndarray:
     f = smax(section, y - tibia_top_y(x, z), 2.5)
     f = smin(f, ellipsoid_sdf(p, (22.0, -27.0, 12.0), (8.0, 12.0, 9.0)), 5.0)
     centre, radius = FIBULA_HEAD
-    f = smin(f, ellipsoid_sdf(p, centre, (radius, radius, radius)), 5.0)
+    f = smin(f, ellipsoid_sdf(p, centre, (radius, radius, radius)), 8.0)
     f = smin(f, _capsule_sdf(p, (-13.0, -30.0, 34.0), (-15.0, -80.0, 37.0), 7.0), 3.0)
     return smax(f, -(y + 100.0), 2.0)
 

@@ -14,7 +14,8 @@ action equals reaction about any point.
 
 Modes (the per-point force F ≥ 0; laws as kneeexu.tissues):
   ELEMENT (1): each point is a Hertz contact, F_i = kδ_iⁿ + B(δ_i)δ̇_i.
-  ELASTIC_FOUNDATION (2): F_i = A_i·p_i, p_i = K_ef·δ_i + c·S(δ_i)·δ̇_i, K_ef = E(1−ν)/((1+ν)(1−2ν)h).
+  ELASTIC_FOUNDATION (2): F_i = A_i·p_i, p_i = K_i·δ_i + c·S(δ_i)·δ̇_i, K_i = M/h_i with
+    M = E(1−ν)/((1+ν)(1−2ν)) and h_i the (per-point) layer thickness; S the cubic step over d_max.
   PATCH (0): one Hertz force per region label (Adams style): δ_r = max δ_i over the region, δ̇_r
     the rate at that deepest point, F_r = kδ_rⁿ + B(δ_r)δ̇_r along the δ-weighted mean normal,
     applied at the δ-weighted centroid c_r = Σδ_i x_i/Σδ_i. Weighting by δ makes c_r and the
@@ -219,7 +220,13 @@ def _add_wrench_jacobian(jac, f, at, pa, pb, dat, df, poses, dra, drb):
 def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels, n_regions,
                     pa, Ra, pb, Rb, va, wa, vb, wb, mode, k, expo, bmax, dmax, kef, cef,
                     want_jac):
-    """Contact of B's points with A's SDF. Returns
+    """Contact of B's points with A's SDF.
+
+    ``values, origin, inv_h, band``: the SDF grid; ``points, normals`` (N, 3) in B's frame,
+    ``areas`` (N,) [mm²], ``labels`` (N,) region 0..n_regions−1; poses and velocities as in the
+    module docstring; ``mode`` PATCH/ELEMENT/ELASTIC_FOUNDATION; Hertz k [N/mm^n], n, B_max
+    [N·s/mm], d_max [mm] (also the ramp depth of the foundation damping); ``kef`` (N,) foundation
+    stiffness M/h per point [N/mm³]; ``cef`` foundation damping [MPa·s/mm]. Returns
     (wrench (12,) = F_A, T_A, F_B, T_B; penetration (N,) [mm]; pressure (N,) [MPa];
     point_force (N, 3) on B [N]; region_force (R, 3) on B; region_centre (R, 3) [mm] (NaN where a
     region carries no force); jac (12, 12); jac_vel (12, 12)) — see the module docstring.
@@ -314,7 +321,7 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
             if mode == ELEMENT:
                 F, Fd, Fr = _hertz(DEL[j], RATE[j], k, expo, bmax, dmax)
             else:
-                F, Fd, Fr = _foundation(DEL[j], RATE[j], areas[i], kef, cef, dmax)
+                F, Fd, Fr = _foundation(DEL[j], RATE[j], areas[i], kef[i], cef, dmax)
             if F == 0.0:
                 continue
             r = labels[i]

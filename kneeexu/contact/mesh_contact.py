@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..tissues.elastic_foundation import foundation_modulus
 from . import kernel as _k
 
 # The pressure damping of the elastic-foundation mode ramps in over this depth, as the Hertz
@@ -78,13 +79,15 @@ class MeshContact:
     [N/mm^n], exponent, damping_max [N·s/mm], damping_depth [mm]; e.g.
     :class:`kneeexu.tissues.hertz_contact.HertzParams`); for "elastic_foundation" an elastic
     foundation set (youngs_modulus [MPa], poissons_ratio, thickness [mm]), with an optional
-    pressure damping ``foundation_damping`` [MPa·s/mm] ramped in over ``foundation_damping_depth``.
+    pressure damping ``foundation_damping`` [MPa·s/mm] ramped in over ``foundation_damping_depth``
+    [mm]; ``thickness`` [mm] (scalar or one per point) overrides ``params.thickness``.
     ``labels``: integer region per point (0..R−1), e.g. medial/lateral; default one region.
     """
 
     def __init__(self, sdf, points, normals, areas, params, mode: str = "patch", labels=None,
                  foundation_damping: float = 0.0,
-                 foundation_damping_depth: float = DEFAULT_FOUNDATION_DAMPING_DEPTH):
+                 foundation_damping_depth: float = DEFAULT_FOUNDATION_DAMPING_DEPTH,
+                 thickness=None):
         if mode not in _k.MODES:
             raise InputError("unknown contact mode", key="mode",
                              expected=" / ".join(_k.MODES), got=mode)
@@ -111,34 +114,37 @@ class MeshContact:
         self.labels = np.ascontiguousarray(labels, dtype=np.int64)
         self.n_regions = int(self.labels.max()) + 1
         self.params = params
-        self._law = self._law_numbers(params, mode, foundation_damping, foundation_damping_depth)
+        self._law = self._law_numbers(params, mode, foundation_damping, foundation_damping_depth,
+                                      thickness)
         self._grid = (np.ascontiguousarray(sdf.values), np.ascontiguousarray(sdf.origin, float),
                       1.0 / float(sdf.spacing), float(sdf.band))
 
-    @staticmethod
-    def _law_numbers(params, mode, cef, cdepth):
-        """(mode id, k, n, B_max, d_max, K_ef [N/mm³], c_ef [MPa·s/mm]) for the kernel."""
+    def _law_numbers(self, params, mode, cef, cdepth, thickness):
+        """(mode id, k, n, B_max, d_max, K per point [N/mm³], c_ef [MPa·s/mm]) for the kernel."""
+        n_pts = len(self.points)
         try:
             if mode == "elastic_foundation":
-                E, nu, h = (float(params.youngs_modulus), float(params.poissons_ratio),
-                            float(params.thickness))
-                if not (E > 0 and h > 0 and -1.0 < nu < 0.5):
-                    raise InputError("elastic foundation needs E > 0, h > 0, −1 < ν < 0.5",
-                                     key="params", got=(E, nu, h))
+                modulus = foundation_modulus(params)
+                h = params.thickness if thickness is None else thickness
+                h = np.broadcast_to(np.asarray(h, dtype=np.float64), (n_pts,))
+                if not (np.isfinite(modulus) and modulus > 0 and np.all(h > 0)):
+                    raise InputError("elastic foundation needs a finite modulus > 0 and a "
+                                     "thickness > 0", key="params",
+                                     got=(modulus, float(h.min())))
                 if not (cef >= 0 and cdepth > 0):
-                    raise InputError("foundation damping must be ≥ 0 with a depth > 0",
+                    raise InputError("foundation damping must be >= 0 with a depth > 0",
                                      key="foundation_damping", got=(cef, cdepth))
-                kef = E * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu)) / h
-                return (_k.MODES[mode], 0.0, 1.0, 0.0, float(cdepth), kef, float(cef))
+                return (_k.MODES[mode], 0.0, 1.0, 0.0, float(cdepth),
+                        np.ascontiguousarray(modulus / h), float(cef))
             k, n, bmax, dmax = (float(params.stiffness), float(params.exponent),
                                 float(params.damping_max), float(params.damping_depth))
         except AttributeError as exc:
             raise InputError(f"contact parameters lack a field for mode '{mode}'",
                              key="params", got=str(exc)) from None
         if not (k > 0 and n >= 1 and bmax >= 0 and dmax > 0):
-            raise InputError("Hertz contact needs k > 0, n ≥ 1, B_max ≥ 0, d_max > 0",
+            raise InputError("Hertz contact needs k > 0, n >= 1, B_max >= 0, d_max > 0",
                              key="params", got=(k, n, bmax, dmax))
-        return (_k.MODES[mode], k, n, bmax, dmax, 0.0, 0.0)
+        return (_k.MODES[mode], k, n, bmax, dmax, np.zeros(n_pts), 0.0)
 
     @classmethod
     def from_meshes(cls, mesh_a, mesh_b, params, mode="patch", labels="components",

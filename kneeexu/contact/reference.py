@@ -119,7 +119,7 @@ def evaluate_reference(values, origin, inv_h, band, points, normals, areas, labe
         if mode == ELEMENT:
             F, Fd, Fr = _hertz(delta, rate, k, expo, bmax, dmax)
         else:
-            F, Fd, Fr = _foundation(delta, rate, areas[idx], kef, cef, dmax)
+            F, Fd, Fr = _foundation(delta, rate, areas[idx], kef[idx], cef, dmax)
         f = F[:, None] * n_
         pforce[idx] = f
         pressure[idx] = F / areas[idx]

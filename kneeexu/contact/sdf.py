@@ -13,10 +13,11 @@ articulating patch) it is the side of the surface, except that nodes whose close
 the open rim are positive: behind the patch but beyond its rim there is nothing to penetrate.
 The field therefore drops to zero force across the rim within one grid cell.
 
-Narrow band: distances are exact only within ``band`` of the surface (|d| ≤ band, default 3 mm,
-far more than any cartilage penetration); every other node holds ±band with the sign of its
+Narrow band: node values are exact only within ``band`` of the surface (|d| ≤ band, default
+3 mm, far more than any cartilage penetration); every other node holds ±band with the sign of its
 nearest band node, so the interpolated gradient vanishes there (no contact force beyond the band).
-Outside the grid the field is +band.
+The interpolant is therefore accurate (to the trilinear error, ~0.01 mm at 0.5 mm spacing) for
+|d| < band − √3·spacing (2.1 mm by default). Outside the grid the field is +band.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ import numpy as np
 from scipy import ndimage
 
 from ..errors import GeometryError, InputError
+from ..io.mesh import mesh_hash
 from ..paths import cache_dir
 from . import _distance
 
@@ -207,12 +209,10 @@ def _mesh_arrays(mesh):
     return vertices, faces
 
 
-def cache_key(vertices, faces, spacing, margin, band) -> str:
-    """sha256 of the mesh (vertices as float64, faces as int64) and the grid parameters."""
+def cache_key(mesh, spacing, margin, band) -> str:
+    """sha256 of the mesh (:func:`kneeexu.io.mesh.mesh_hash`) and the grid parameters."""
     h = hashlib.sha256()
-    h.update(f"kneeexu-sdf-v{FORMAT_VERSION}".encode())
-    h.update(np.ascontiguousarray(vertices, dtype="<f8").tobytes())
-    h.update(np.ascontiguousarray(faces, dtype="<i8").tobytes())
+    h.update(f"kneeexu-sdf-v{FORMAT_VERSION};{mesh_hash(mesh)};".encode())
     h.update(np.array([spacing, margin, band], dtype="<f8").tobytes())
     return h.hexdigest()
 
@@ -223,7 +223,7 @@ def build_sdf(mesh, spacing: float = DEFAULT_SPACING, margin: float = DEFAULT_MA
     its bounding box grown by ``margin`` [mm], exact within ``band`` [mm] of the surface.
 
     With ``cache`` the field is read from / written to
-    ``cache_dir()/sdf/<sha256 of vertices, faces, spacing, margin, band>.npz``.
+    ``cache_dir()/sdf/<sha256 of mesh_hash(mesh), spacing, margin, band>.npz``.
     """
     for name, value in (("spacing", spacing), ("margin", margin), ("band", band)):
         if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
@@ -234,7 +234,7 @@ def build_sdf(mesh, spacing: float = DEFAULT_SPACING, margin: float = DEFAULT_MA
         raise InputError("SDF margin smaller than its band", key="margin",
                          expected=f"margin >= band = {band} mm", got=margin)
     vertices, faces = _mesh_arrays(mesh)
-    key = cache_key(vertices, faces, spacing, margin, band)
+    key = cache_key(mesh, spacing, margin, band)
     path = cache_dir() / "sdf" / f"{key}.npz"
     if cache and path.is_file():
         return SignedDistanceField.load(path)

@@ -1,0 +1,283 @@
+"""The meshes of the generated default knee, built from :mod:`.default_knee_shapes` (mm).
+
+Private helper of :mod:`kneeexu.anatomy.default_knee`. Each builder returns a :class:`Part`:
+vertices (mm, knee frame at the imaging pose), triangles and the body it belongs to. Bones are
+meshed from their implicit functions; cartilage layers, menisci and the patella are thin sheets
+on structured grids closed by :func:`grid_shell`, so their edges follow the intended outlines.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import default_knee_shapes as S
+from .default_knee_mesh import grid_shell, smoothstep, surface_nets
+
+BONE_SPACING = 2.0  # surface-nets grid spacing of the bones, mm
+
+
+@dataclass(frozen=True)
+class Part:
+    """One mesh: ``vertices`` (V, 3) in mm, ``faces`` (F, 3), its ``body`` and ``role``."""
+
+    name: str
+    body: str
+    role: str
+    vertices: np.ndarray
+    faces: np.ndarray
+
+
+def disc_grid(n: int):
+    """Square grid (n+1)² mapped onto the unit disc (elliptical grid mapping), as (a, b)."""
+    t = np.linspace(-1.0, 1.0, n + 1)
+    u, v = np.meshgrid(t, t, indexing="ij")
+    return u * np.sqrt(1.0 - 0.5 * v * v), v * np.sqrt(1.0 - 0.5 * u * u)
+
+
+def _radial_points(r, alpha_deg, z):
+    a = np.radians(alpha_deg)
+    return np.stack([r * np.cos(a), S.AXIS_Y + r * np.sin(a), z], axis=-1)
+
+
+# ----------------------------------------------------------------------------- bones
+
+
+def femur_bone() -> Part:
+    v, f = surface_nets(S.femur_bone_fn, *S.FEMUR_BOX, BONE_SPACING)
+    return Part("femur_bone", "femur", "bone", v, f)
+
+
+def tibia_bone() -> Part:
+    v, f = surface_nets(S.tibia_bone_fn, *S.TIBIA_BOX, BONE_SPACING)
+    return Part("tibia_bone", "tibia", "bone", v, f)
+
+
+# ----------------------------------------------------------------------------- femoral cartilage
+
+_FC_ROWS = (31, 18)          # polar-angle rows: posterior condyles -> notch front -> trochlea
+_FC_COLS = (14, 10, 14)      # medial condyle / notch / lateral condyle columns
+FC_ALPHA_POSTERIOR = -216.0  # posterior end of the condylar cartilage, deg
+
+
+def _fc_alpha_top(z):
+    """Proximal end (deg) of the trochlear cartilage: higher on the lateral facet."""
+    return 26.0 + 6.0 * smoothstep(-20.0, 25.0, z)
+
+
+def _fc_edges(alpha):
+    """Medial and lateral cartilage edges (z, mm): full condyle width distally, narrower trochlea."""
+    half = S.CONDYLE_WIDTH / 2.0
+    medial = -half + 12.1 * smoothstep(-55.0, -15.0, alpha)
+    lateral = half - 5.1 * smoothstep(-45.0, -10.0, alpha)
+    return medial, lateral
+
+
+def femoral_cartilage_grid():
+    """(z, alpha) node grids (deg) and the cell mask of the femoral cartilage sheet."""
+    n1, n2, n3 = _FC_COLS
+    m1, m2 = _FC_ROWS
+    u = np.linspace(0.0, 1.0, n1 + n2 + n3 + 1)
+    z_nominal = -S.CONDYLE_WIDTH / 2.0 + S.CONDYLE_WIDTH * u
+    v1 = np.linspace(0.0, 1.0, m1 + 1)
+    v2 = np.linspace(0.0, 1.0, m2 + 1)[1:]
+    top = _fc_alpha_top(z_nominal)[:, None]
+    alpha = np.concatenate([
+        np.broadcast_to(FC_ALPHA_POSTERIOR + (S.NOTCH_FRONT_ALPHA - FC_ALPHA_POSTERIOR) * v1, (len(u), m1 + 1)),
+        S.NOTCH_FRONT_ALPHA + (top - S.NOTCH_FRONT_ALPHA) * v2[None, :]], axis=1)
+    z_med, z_lat = _fc_edges(alpha)
+    w = S.NOTCH_HALF_WIDTH
+    k = np.arange(len(u))[:, None].astype(float)
+    z = np.where(k <= n1, z_med + (-w - z_med) * k / n1,
+                 np.where(k <= n1 + n2, -w + 2.0 * w * (k - n1) / n2,
+                          w + (z_lat - w) * (k - n1 - n2) / n3))
+    mask = np.ones((len(u) - 1, alpha.shape[1] - 1), dtype=bool)
+    mask[n1:n1 + n2, :m1] = False  # the intercondylar notch carries no cartilage
+    return z, alpha, mask
+
+
+def femoral_cartilage() -> Part:
+    z, alpha, mask = femoral_cartilage_grid()
+    r_out = S.ray_radius(S.femur_articular_fn, z, alpha)
+    r_in = S.ray_radius(S.femur_articular_fn, z, alpha, level=-S.T_FEMORAL)
+    v, f = grid_shell(_radial_points(r_out, alpha, z), _radial_points(r_in, alpha, z), mask)
+    return Part("femur_cartilage", "femur", "cartilage", v, f)
+
+
+# ----------------------------------------------------------------------------- tibial cartilage
+
+
+def tibial_cartilage(side: str, n: int = 24) -> Part:
+    (cx, cz), (ax, az) = S.TIBIAL_COMPARTMENT[side]
+    a, b = disc_grid(n)
+    x, z = cx + ax * a, cz + az * b
+    top = S.tibial_cartilage_top(x, z, side)
+    outer = np.stack([x, top, z], axis=-1)
+    inner = np.stack([x, top - S.T_TIBIAL, z], axis=-1)
+    v, f = grid_shell(outer, inner)
+    return Part(f"tibia_cartilage_{side}", "tibia", "cartilage", v, f)
+
+
+# ----------------------------------------------------------------------------- patella
+
+PATELLA_ALPHA = 22.0     # polar angle of the patellar cartilage centre at extension, deg
+PATELLA_Z = 3.0          # medial-lateral centre of the patella, mm
+PATELLA_RADIUS = 44.0    # nominal radius converting arc length to polar angle, mm
+PF_CONTACT_ALPHA = 14.0  # the patellofemoral gap is smallest on this line, deg
+PF_RELATIVE_R = 150.0    # sagittal radius of the patella relative to the trochlea, mm
+
+
+def _patella_articular_radius(z, alpha):
+    """Radius (mm) of the patellar articular surface: the trochlea's shape plus a gap.
+
+    Medial-laterally the facets copy the trochlear groove exactly (the central ridge fits the
+    groove); sagittally the patella is a little flatter, so at extension it touches the trochlea
+    along one line across its distal half.
+    """
+    arc_ = PATELLA_RADIUS * np.radians(alpha - PF_CONTACT_ALPHA)
+    gap = S.PF_GAP + arc_ ** 2 / (2.0 * PF_RELATIVE_R)
+    return S.ray_radius(S.femur_articular_fn, z, alpha) + gap
+
+
+def _patella_cartilage_params(n: int):
+    a, b = disc_grid(n)
+    s = 15.0 * a
+    return PATELLA_ALPHA + np.degrees(s / PATELLA_RADIUS), PATELLA_Z + 18.0 * b
+
+
+def patella_bone_params(n: int):
+    """(alpha, z, disc a, disc b) of the patella bone's outline grid: apex tapering distally."""
+    a, b = disc_grid(n)
+    s = -2.0 + 22.0 * a
+    half_width = 21.0 * (1.0 - 0.3 * smoothstep(0.0, -1.0, a))
+    return PATELLA_ALPHA + np.degrees(s / PATELLA_RADIUS), PATELLA_Z + half_width * b, a, b
+
+
+def patella_bone_thickness(a, b):
+    """Bone thickness (mm) in front of the cartilage bed: 18 mm centrally, 2.5 mm at the rim."""
+    return 2.5 + 15.5 * np.maximum(1.0 - (a * a + b * b), 0.0) ** 0.6
+
+
+def patella_axis() -> np.ndarray:
+    """Unit antero-posterior axis of the patella at extension (its thickness direction)."""
+    a = np.radians(PATELLA_ALPHA)
+    return np.array([np.cos(a), np.sin(a), 0.0])
+
+
+def patellar_cartilage(n: int = 18) -> Part:
+    alpha, z = _patella_cartilage_params(n)
+    articular = _radial_points(_patella_articular_radius(z, alpha), alpha, z)
+    v, f = grid_shell(articular, articular + S.T_PATELLAR * patella_axis())
+    return Part("patella_cartilage", "patella", "cartilage", v, f)
+
+
+def patella_bone_surfaces(n: int = 24):
+    """Posterior and anterior node grids (mm) of the patella bone.
+
+    Thickness is laid off along the fixed patellar axis rather than radially, so the anterior face
+    has the same outline as the posterior one.
+    """
+    alpha, z, a, b = patella_bone_params(n)
+    back = _radial_points(_patella_articular_radius(z, alpha), alpha, z) + S.T_PATELLAR * patella_axis()
+    return back, back + patella_bone_thickness(a, b)[..., None] * patella_axis()
+
+
+def patella_bone(n: int = 24) -> Part:
+    back, front = patella_bone_surfaces(n)
+    v, f = grid_shell(front, back)
+    return Part("patella_bone", "patella", "bone", v, f)
+
+
+# ----------------------------------------------------------------------------- menisci
+
+
+@dataclass(frozen=True)
+class MeniscusSpec:
+    """A meniscus as a C-shaped sweep on its tibial compartment (mm, degrees).
+
+    ``half_opening``: half the angle of the C's gap, which faces the tibial spine.
+    ``width``: radial width (anterior, posterior); ``height``: peripheral height.
+    """
+
+    side: str
+    half_opening: float
+    width: tuple
+    height: float
+    inner_height: float = 0.8
+    rows: int = 64
+
+
+MENISCI = {
+    "medial": MeniscusSpec("medial", 55.0, (7.5, 12.5), 7.0, rows=60),
+    "lateral": MeniscusSpec("lateral", 26.0, (8.5, 8.5), 6.5, rows=72),
+}
+
+
+def _meniscus_dirs(spec: MeniscusSpec, phi_deg):
+    """Unit directions in the transverse plane; phi 0 points at the tibial spine, 90 anterior."""
+    toward_spine = 1.0 if spec.side == "medial" else -1.0
+    phi = np.radians(phi_deg)
+    return np.sin(phi), toward_spine * np.cos(phi)
+
+
+MENISCUS_INNER_CLEARANCE = 1.3  # femur-tibia clearance at a meniscus's inner edge, mm
+
+
+def _clearance(x, z, side: str):
+    """Vertical space (mm) between the tibial and the femoral articular surfaces at extension."""
+    return S.femur_bottom_y(x, z) - S.tibial_cartilage_top(x, z, side)
+
+
+def meniscus_footprint(spec: MeniscusSpec, cols: int = 5):
+    """(x, z) node grids (rows+1, cols+1) in mm, plus the horn taper (0 at the ends, 1 within).
+
+    The outer edge follows the cartilage outline; the inner edge lies where the wedge-shaped space
+    between femur and tibia narrows to ``MENISCUS_INNER_CLEARANCE``, but the meniscus is never
+    wider than ``spec.width`` (tapered at the horns) nor narrower than 40 % of it.
+    """
+    (cx, cz), (ax, az) = S.TIBIAL_COMPARTMENT[spec.side]
+    ax, az = ax - 0.5, az - 0.5  # just inside the cartilage outline
+    phi = np.linspace(spec.half_opening, 360.0 - spec.half_opening, spec.rows + 1)
+    dx, dz = _meniscus_dirs(spec, phi)
+    r_out = 1.0 / np.sqrt((dx / ax) ** 2 + (dz / az) ** 2)
+    w_ant, w_post = spec.width
+    width = 0.5 * (w_ant + w_post) + 0.5 * (w_ant - w_post) * np.sin(np.radians(phi))
+    end_dist = np.minimum(phi - phi[0], phi[-1] - phi)
+    taper = smoothstep(0.0, 18.0, end_dist)
+    width = width * (0.65 + 0.35 * taper)
+    steps = np.arange(0.0, width.max() + 0.26, 0.25)
+    r = r_out[:, None] - steps[None, :]
+    room = _clearance(cx + r * dx[:, None], cz + r * dz[:, None], spec.side)
+    too_tight = (room < MENISCUS_INNER_CLEARANCE) | (steps[None, :] > width[:, None])
+    first = np.where(too_tight.any(axis=1), too_tight.argmax(axis=1), len(steps) - 1)
+    width = np.maximum(steps[np.maximum(first - 1, 0)], 0.4 * width)
+    nu = np.linspace(0.0, 1.0, cols + 1)
+    r = r_out[:, None] - nu[None, :] * width[:, None]
+    return cx + r * dx[:, None], cz + r * dz[:, None], taper, nu
+
+
+def meniscus(side: str):
+    """The meniscus mesh and its named points (horn ends, transverse-ligament points), mm."""
+    spec = MENISCI[side]
+    x, z, taper, nu = meniscus_footprint(spec)
+    bottom = S.tibial_cartilage_top(x, z, side) + S.MENISCUS_GAP
+    height = spec.height * (0.45 + 0.55 * taper)[:, None]
+    wedge = spec.inner_height + (height - spec.inner_height) * (1.0 - nu[None, :]) ** 1.2
+    top = np.minimum(bottom + wedge, S.femur_bottom_y(x, z) - S.MENISCUS_GAP)
+    top = np.maximum(top, bottom + 0.35)
+    upper = np.stack([x, top, z], axis=-1)
+    lower = np.stack([x, bottom, z], axis=-1)
+    v, f = grid_shell(upper, lower)
+    points = {
+        "anterior_horn": 0.5 * (upper[0].mean(axis=0) + lower[0].mean(axis=0)),
+        "posterior_horn": 0.5 * (upper[-1].mean(axis=0) + lower[-1].mean(axis=0)),
+        "transverse": 0.5 * (upper[4, 0] + lower[4, 0]),
+    }
+    return Part(f"meniscus_{side}", f"meniscus_{side}", "cartilage", v, f), points
+
+
+def meniscus_centre(side: str) -> np.ndarray:
+    """Centre of the meniscus's C in the plateau plane (mm): compartment centre on the cartilage."""
+    (cx, cz), _ = S.TIBIAL_COMPARTMENT[side]
+    return np.array([cx, float(S.tibial_cartilage_top(cx, cz, side)), cz])
