@@ -36,18 +36,18 @@ MENISCUS_GAP = 0.15           # clearance of the menisci to both cartilages (ext
 MEDIAL_ZC = -(NOTCH_HALF_WIDTH + CONDYLE_WIDTH / 2.0) / 2.0  # condyle centre lines
 LATERAL_ZC = -MEDIAL_ZC
 # Coronal radii of the condyles' articular surfaces.
-CORONAL_R = {"medial": 20.0, "lateral": 18.0}
+CORONAL_R = {"medial": 18.0, "lateral": 16.0}
 # Trochlear groove: position, depth, half-width; lateral facet higher than the medial one.
 GROOVE_Z, GROOVE_DEPTH, GROOVE_HALF_WIDTH, MEDIAL_FACET_DROP = 2.0, 5.5, 17.0, 1.5
 
 # Tibial plateau cartilage compartments: ellipse centre (x, z), semi-axes (x, z).
 TIBIAL_COMPARTMENT = {"medial": ((0.5, -21.0), (22.5, 14.0)),
-                      "lateral": ((0.0, 21.0), (20.0, 14.0))}
+                      "lateral": ((2.0, 21.0), (20.0, 14.0))}
 # Sagittal and coronal radii of the tibial cartilage surfaces (positive: concave dish,
 # negative: convex), about each compartment's femoral contact point.
 TIBIAL_RADII = {"medial": (100.0, 80.0), "lateral": (-110.0, 90.0)}
 TIBIAL_DISH_DEPTH = 1.2       # the concave part of a tibial surface levels off at this rise
-TIBIAL_RIM_DROP = 2.0         # the periphery under the meniscus slopes down by this much
+TIBIAL_RIM_DROP = 3.0         # the periphery under the meniscus slopes down by this much
 PLATEAU_HALF_WIDTH = 35.5     # tibial plateau bone, medial-lateral half-width
 
 
@@ -249,7 +249,7 @@ def tibial_cartilage_top(x, z, side: str):
         q = d * d / (2.0 * abs(r))
         return np.sign(r) * TIBIAL_DISH_DEPTH * (1.0 - np.exp(-q / TIBIAL_DISH_DEPTH))
 
-    rim = TIBIAL_RIM_DROP * smoothstep(0.55, 1.0, _compartment_q(x, z, side))
+    rim = TIBIAL_RIM_DROP * smoothstep(0.5, 1.0, _compartment_q(x, z, side))
     return -TF_GAP + dish(x - cx, r_sag) + dish(z - cz, r_cor) - rim
 
 
@@ -278,7 +278,7 @@ def plateau_outline_sdf(x, z):
     """
     x, z = np.asarray(x, float), np.asarray(z, float)
     half_ap = 22.5 - 1.5 * np.tanh(z / 12.0)
-    centre_x = 0.5 - 0.5 * np.tanh(z / 12.0)
+    centre_x = 1.0 + 0.75 * np.tanh(z / 12.0)
     u, v = np.abs(x - centre_x) / half_ap, np.abs(z) / PLATEAU_HALF_WIDTH
     f = ((u ** 2.6 + v ** 2.6) ** (1.0 / 2.6) - 1.0) * half_ap
     return smax(f, -ellipse_sdf(x, z, -25.0, 0.0, 6.0, 9.0), 3.0)

@@ -217,6 +217,66 @@ def _add_wrench_jacobian(jac, f, at, pa, pb, dat, df, poses, dra, drb):
 
 
 @njit(cache=True, fastmath=False)
+def _accumulate_point_jacobian(jac, jacv, x, n, gn, F, Fd, Fr, pa, pb, dX, dG, ddel, drate):
+    """Add one point force's pose and velocity Jacobians (f = F·n at x on B, −f on A)."""
+    n0, n1, n2 = n[0], n[1], n[2]
+    f0, f1, f2 = F * n0, F * n1, F * n2
+    a0, a1, a2 = x[0] - pa[0], x[1] - pa[1], x[2] - pa[2]
+    b0, b1, b2 = x[0] - pb[0], x[1] - pb[1], x[2] - pb[2]
+    for c in range(12):
+        # df = n·(F_δ dδ + F_δ̇ dδ̇) + F·dn, dn = (I − n nᵀ) dG / |G|
+        s = (n0 * dG[0, c] + n1 * dG[1, c] + n2 * dG[2, c])
+        g = Fd * ddel[c] + Fr * drate[c]
+        d0 = n0 * g + F * (dG[0, c] - n0 * s) / gn
+        d1 = n1 * g + F * (dG[1, c] - n1 * s) / gn
+        d2 = n2 * g + F * (dG[2, c] - n2 * s) / gn
+        # d(x)/dq: columns u_B (identity) and θ_B (−[r_b]×, = dX there); zero for A's columns.
+        if c < 6:
+            x0 = x1 = x2 = 0.0
+        elif c < 9:
+            x0 = 1.0 if c == 6 else 0.0
+            x1 = 1.0 if c == 7 else 0.0
+            x2 = 1.0 if c == 8 else 0.0
+        else:
+            x0, x1, x2 = dX[0, c], dX[1, c], dX[2, c]
+        # Lever arms r_a = x − p_A (p_A moves with u_A), r_b = x − p_B (p_B moves with u_B).
+        ra0 = x0 - (1.0 if c == 0 else 0.0)
+        ra1 = x1 - (1.0 if c == 1 else 0.0)
+        ra2 = x2 - (1.0 if c == 2 else 0.0)
+        rb0 = x0 - (1.0 if c == 6 else 0.0)
+        rb1 = x1 - (1.0 if c == 7 else 0.0)
+        rb2 = x2 - (1.0 if c == 8 else 0.0)
+        jac[0, c] -= d0
+        jac[1, c] -= d1
+        jac[2, c] -= d2
+        jac[6, c] += d0
+        jac[7, c] += d1
+        jac[8, c] += d2
+        # T_A = −r_a×f: dT_A = f×dr_a − r_a×df;  T_B = r_b×f: dT_B = −f×dr_b + r_b×df
+        jac[3, c] += (f1 * ra2 - f2 * ra1) - (a1 * d2 - a2 * d1)
+        jac[4, c] += (f2 * ra0 - f0 * ra2) - (a2 * d0 - a0 * d2)
+        jac[5, c] += (f0 * ra1 - f1 * ra0) - (a0 * d1 - a1 * d0)
+        jac[9, c] += -(f1 * rb2 - f2 * rb1) + (b1 * d2 - b2 * d1)
+        jac[10, c] += -(f2 * rb0 - f0 * rb2) + (b2 * d0 - b0 * d2)
+        jac[11, c] += -(f0 * rb1 - f1 * rb0) + (b0 * d1 - b1 * d0)
+        # Velocities enter through δ̇ only, and ∂δ̇/∂(v, ω) = ∂δ/∂q: df = n·F_δ̇·dδ.
+        v = Fr * ddel[c]
+        v0, v1, v2 = n0 * v, n1 * v, n2 * v
+        jacv[0, c] -= v0
+        jacv[1, c] -= v1
+        jacv[2, c] -= v2
+        jacv[6, c] += v0
+        jacv[7, c] += v1
+        jacv[8, c] += v2
+        jacv[3, c] -= a1 * v2 - a2 * v1
+        jacv[4, c] -= a2 * v0 - a0 * v2
+        jacv[5, c] -= a0 * v1 - a1 * v0
+        jacv[9, c] += b1 * v2 - b2 * v1
+        jacv[10, c] += b2 * v0 - b0 * v2
+        jacv[11, c] += b0 * v1 - b1 * v0
+
+
+@njit(cache=True, fastmath=False)
 def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels, n_regions,
                     pa, Ra, pb, Rb, va, wa, vb, wb, mode, k, expo, bmax, dmax, kef, cef,
                     want_jac):
@@ -308,7 +368,6 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
     df = np.zeros((3, 12))
     dfv = np.zeros((3, 12))
     zero3 = np.zeros((3, 12))
-    dx = np.zeros((3, 12))
     w1 = np.zeros((3, 12))
     w2 = np.zeros((3, 12))
     dV = np.zeros((3, 12))
@@ -343,22 +402,10 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
             ts1 += b2 * f0 - b0 * f2
             ts2 += b0 * f1 - b1 * f0
             if want_jac:
-                f[0], f[1], f[2] = f0, f1, f2
-                xj = X[j]
-                nj = NN[j]
-                _point_derivs(xj, pa, pb, Ra, GG[j], HM[j], VR[j], wa, wb,
+                _point_derivs(X[j], pa, pb, Ra, GG[j], HM[j], VR[j], wa, wb,
                               dX, dG, ddel, drate, dV, Hg)
-                _unit_derivative(nj, GN[j], dG, dn)
-                for a in range(3):
-                    for c in range(12):
-                        df[a, c] = nj[a] * (Fd * ddel[c] + Fr * drate[c]) + F * dn[a, c]
-                        # δ̇ depends on the velocities as δ on the poses: ∂δ̇/∂(v,ω) = ∂δ/∂q.
-                        dfv[a, c] = nj[a] * Fr * ddel[c]
-                    dx[a, 6 + a] = 1.0
-                    for c in range(3):
-                        dx[a, 9 + c] = dX[a, 9 + c]
-                _add_wrench_jacobian(jac, f, xj, pa, pb, dx, df, True, w1, w2)
-                _add_wrench_jacobian(jacv, f, xj, pa, pb, zero3, dfv, False, w1, w2)
+                _accumulate_point_jacobian(jac, jacv, X[j], NN[j], GN[j], F, Fd, Fr,
+                                           pa, pb, dX, dG, ddel, drate)
         for r in range(n_regions):
             for a in range(3):
                 rcentre[r, a] = rcentre[r, a] / rweight[r] if rweight[r] > 0.0 else np.nan
