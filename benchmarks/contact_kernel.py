@@ -20,14 +20,17 @@ all six knee coordinates default to 0, so the frames coincide and both poses are
 from __future__ import annotations
 
 import argparse
+import atexit
 import os
+import shutil
 import sys
 import tempfile
 import time
 
 # Empty caches so that the compile and build figures are cold; set before numba is imported.
-os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="kneeexu-numba-")
-os.environ["KNEEEXU_CACHE"] = tempfile.mkdtemp(prefix="kneeexu-cache-")
+for _var, _prefix in (("NUMBA_CACHE_DIR", "kneeexu-numba-"), ("KNEEEXU_CACHE", "kneeexu-cache-")):
+    os.environ[_var] = tempfile.mkdtemp(prefix=_prefix)
+    atexit.register(shutil.rmtree, os.environ[_var], True)
 
 import numpy as np  # noqa: E402
 import trimesh  # noqa: E402
@@ -90,7 +93,8 @@ def timed_sdf(mesh, label):
     warm = build_sdf(mesh)
     assert not cold.from_cache and warm.from_cache
     print(f"SDF of {label} ({len(mesh.faces)} triangles) -> grid {cold.shape}: "
-          f"build (cold) {cold.build_seconds:.2f} s, load (cached) {warm.build_seconds * 1e3:.1f} ms")
+          f"build (cold) {cold.build_seconds:.2f} s, "
+          f"load (cached) {warm.build_seconds * 1e3:.1f} ms")
     return warm
 
 

@@ -63,20 +63,28 @@ def polygon_sdf(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
     ``poly`` (M, 2) lists the vertices once (the closing edge is implied). Sign by the even-odd
     rule, so the winding direction does not matter.
     """
-    px, py = pts[:, 0], pts[:, 1]
-    best = np.full(len(pts), np.inf)
-    inside = np.zeros(len(pts), dtype=bool)
-    for a, b in zip(poly, np.roll(poly, -1, axis=0)):
-        e = b - a
-        w0, w1 = px - a[0], py - a[1]
-        t = np.clip((w0 * e[0] + w1 * e[1]) / (e @ e), 0.0, 1.0)
-        dx, dy = w0 - t * e[0], w1 - t * e[1]
-        best = np.minimum(best, dx * dx + dy * dy)
-        crosses = (a[1] > py) != (b[1] > py)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x_at = a[0] + (py - a[1]) * e[0] / e[1]
-        inside ^= crosses & (px < x_at)
-    d = np.sqrt(best)
+    a = np.asarray(poly, dtype=float)
+    e = np.roll(a, -1, axis=0) - a
+    with np.errstate(divide="ignore"):
+        slope = np.where(e[:, 1] != 0.0, e[:, 0] / e[:, 1], 0.0)
+    # Few points: one (N, M) pass; many points: loop over the edges on long point arrays.
+    if len(pts) <= 64 * len(a):
+        px, py = pts[:, 0:1], pts[:, 1:2]
+        w0, w1 = px - a[:, 0], py - a[:, 1]
+        t = np.clip((w0 * e[:, 0] + w1 * e[:, 1]) / np.einsum("ij,ij->i", e, e), 0.0, 1.0)
+        d2 = ((w0 - t * e[:, 0]) ** 2 + (w1 - t * e[:, 1]) ** 2).min(axis=1)
+        crosses = (a[:, 1] > py) != (a[:, 1] + e[:, 1] > py)
+        inside = np.count_nonzero(crosses & (px < a[:, 0] + w1 * slope), axis=1) % 2 == 1
+    else:
+        px, py = pts[:, 0], pts[:, 1]
+        d2 = np.full(len(pts), np.inf)
+        inside = np.zeros(len(pts), dtype=bool)
+        for ak, ek, sk in zip(a, e, slope):
+            w0, w1 = px - ak[0], py - ak[1]
+            t = np.clip((w0 * ek[0] + w1 * ek[1]) / (ek @ ek), 0.0, 1.0)
+            np.minimum(d2, (w0 - t * ek[0]) ** 2 + (w1 - t * ek[1]) ** 2, out=d2)
+            inside ^= ((ak[1] > py) != (ak[1] + ek[1] > py)) & (px < ak[0] + w1 * sk)
+    d = np.sqrt(d2)
     return np.where(inside, -d, d)
 
 

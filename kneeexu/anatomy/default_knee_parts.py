@@ -146,17 +146,19 @@ def _patella_cartilage_params(n: int):
     return PATELLA_ALPHA + np.degrees(s / PATELLA_RADIUS), PATELLA_Z + 18.0 * b
 
 
-def patella_bone_params(n: int):
-    """(alpha, z, disc a, disc b) of the patella bone's outline grid: apex tapering distally."""
-    a, b = disc_grid(n)
+def _patella_bone_params(a, b):
+    """(alpha deg, z mm) of the patella bone at disc coordinates (a: apex -1 .. base +1, b: medial
+    -1 .. lateral +1); the outline narrows towards the apex."""
     s = -2.0 + 22.0 * a
     half_width = 21.0 * (1.0 - 0.3 * smoothstep(0.0, -1.0, a))
-    return PATELLA_ALPHA + np.degrees(s / PATELLA_RADIUS), PATELLA_Z + half_width * b, a, b
+    return PATELLA_ALPHA + np.degrees(s / PATELLA_RADIUS), PATELLA_Z + half_width * b
 
 
 def patella_bone_thickness(a, b):
-    """Bone thickness (mm) in front of the cartilage bed: 18 mm centrally, 2.5 mm at the rim."""
-    return 2.5 + 15.5 * np.maximum(1.0 - (a * a + b * b), 0.0) ** 0.6
+    """Bone thickness (mm) in front of the cartilage bed: 18 mm centrally, 2.5 mm at the apex and
+    sides, and a 10 mm high base where the quadriceps tendon inserts."""
+    rim = 2.5 + 8.0 * smoothstep(0.3, 1.0, a)
+    return rim + 15.5 * np.maximum(1.0 - (a * a + b * b), 0.0) ** 0.6
 
 
 def patella_axis() -> np.ndarray:
@@ -172,15 +174,20 @@ def patellar_cartilage(n: int = 18) -> Part:
     return Part("patella_cartilage", "patella", "cartilage", v, f)
 
 
-def patella_bone_surfaces(n: int = 24):
-    """Posterior and anterior node grids (mm) of the patella bone.
+def patella_bone_at(a, b):
+    """Posterior and anterior bone surface points (mm) at disc coordinates ``a``, ``b``.
 
     Thickness is laid off along the fixed patellar axis rather than radially, so the anterior face
     has the same outline as the posterior one.
     """
-    alpha, z, a, b = patella_bone_params(n)
+    alpha, z = _patella_bone_params(np.asarray(a, float), np.asarray(b, float))
     back = _radial_points(_patella_articular_radius(z, alpha), alpha, z) + S.T_PATELLAR * patella_axis()
     return back, back + patella_bone_thickness(a, b)[..., None] * patella_axis()
+
+
+def patella_bone_surfaces(n: int = 24):
+    """Posterior and anterior node grids (mm) of the patella bone."""
+    return patella_bone_at(*disc_grid(n))
 
 
 def patella_bone(n: int = 24) -> Part:

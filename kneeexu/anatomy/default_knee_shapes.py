@@ -292,15 +292,18 @@ def _capsule_sdf(p, a, b, r):
 
 
 FIBULA_HEAD = ((-13.0, -28.0, 33.0), 10.0)
+# Tibial tuberosity (centre, semi-axes): 12 mm lateral of the trochlear groove (TT-TG of the
+# source subject).
+TUBEROSITY = ((22.0, -27.0, GROOVE_Z + 12.0), (8.0, 12.0, 9.0))
 
 
 def tibia_bone_fn(p: np.ndarray) -> np.ndarray:
     """Implicit of the proximal tibia with tuberosity and the fibular head (fixed to it)."""
     x, y, z = p[:, 0], p[:, 1], p[:, 2]
-    s = smoothstep(-8.0, -55.0, y)
-    section = (1.0 - s) * plateau_outline_sdf(x, z) + s * ellipse_sdf(x, z, 2.0, 0.0, 14.0, 13.0)
+    s = smoothstep(-10.0, -80.0, y)
+    section = (1.0 - s) * plateau_outline_sdf(x, z) + s * ellipse_sdf(x, z, 2.0, 0.0, 14.0, 14.0)
     f = smax(section, y - tibia_top_y(x, z), 2.5)
-    f = smin(f, ellipsoid_sdf(p, (22.0, -27.0, 12.0), (8.0, 12.0, 9.0)), 5.0)
+    f = smin(f, ellipsoid_sdf(p, TUBEROSITY[0], TUBEROSITY[1]), 5.0)
     centre, radius = FIBULA_HEAD
     f = smin(f, ellipsoid_sdf(p, centre, (radius, radius, radius)), 8.0)
     f = smin(f, _capsule_sdf(p, (-13.0, -30.0, 34.0), (-15.0, -80.0, 37.0), 7.0), 3.0)

@@ -4,9 +4,10 @@ Units: mm throughout (whatever the mesh is in; the SDF builder passes mm).
 
 The builder scatters each triangle over the grid nodes inside its bounding box grown by the band,
 so every node within ``band`` of the surface ends up with its exact nearest triangle. That costs
-~(edge + 2·band)³/h³ point–triangle tests per triangle — about a second for 10k triangles at
-0.5 mm — where trimesh's ``closest_point`` (≈ 2·10⁴ queries/s here) needed tens of seconds for
-the same ~3·10⁵ band nodes. trimesh stays the reference the tests compare against.
+~(edge + 2·band)³/h³ point–triangle tests per triangle. Measured on the femoral articulating
+surface (19k triangles, 0.5 mm, band 3 mm): 1.7 s for the whole build, where trimesh's
+``closest_point`` took 15.4 s for its 408k band nodes alone. trimesh stays the reference the
+tests compare against.
 """
 
 from __future__ import annotations

@@ -21,7 +21,10 @@ Modes (the per-point force F ≥ 0; laws as kneeexu.tissues):
     applied at the δ-weighted centroid c_r = Σδ_i x_i/Σδ_i. Weighting by δ makes c_r and the
     normal continuous as points enter and leave contact (a count-weighted mean would jump). For
     output, F_r is shared among the region's points in proportion to δ_i along the common
-    normal; those point forces sum to F_r and have the same moment as F_r at c_r.
+    normal; those point forces sum to F_r and have the same moment as F_r at c_r. Regions are the
+    caller's fixed labels (e.g. medial/lateral compartment), not connected components found at
+    run time: cheaper, and the number of forces never changes; two separate spots inside one
+    label merge into one force at their δ-weighted centroid.
 
 Jacobians (want_jac): 12×12 matrices, rows (F_A, T_A, F_B, T_B) (torques about each body's
 reference point), columns (u_A, θ_A, u_B, θ_B): a small global translation of a body and a small
@@ -29,7 +32,8 @@ global rotation about its reference point; ``jac_vel`` has columns (v_A, ω_A, v
 the exact derivatives of what this kernel computes (the trilinear field's mixed second
 derivatives give the rotation of the normal, and δ̇'s dependence on the pose is included), except
 where the computation itself is not differentiable: a point entering or leaving contact, the F ≥ 0
-clamp, the grid-cell boundaries, and in PATCH mode a change of the deepest point.
+clamp, the grid-cell boundaries, and in PATCH mode a change of the deepest point. Nothing is
+neglected because the normal's rotation is not small: 7–30 % of the largest entry in the tests.
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """Mesh–mesh contact of two rigid bodies: the SDF of A's surface against B's surface points.
 
 Units: mm, N, s, MPa; torques N·mm. Poses are ``(position (3,), rotation (3, 3))`` with the
-rotation mapping body to global coordinates; velocities are ``(linear (3,) of the reference
+rotation (a proper orthonormal matrix; not checked, for speed) mapping body to global
+coordinates; velocities are ``(linear (3,) of the reference
 point [mm/s], angular (3,) [rad/s])``, both in global. The physics and the sign conventions are
 documented in :mod:`kneeexu.contact.kernel`.
 """
@@ -116,7 +117,9 @@ class MeshContact:
         self.params = params
         self._law = self._law_numbers(params, mode, foundation_damping, foundation_damping_depth,
                                       thickness)
-        self._grid = (np.ascontiguousarray(sdf.values), np.ascontiguousarray(sdf.origin, float),
+        # float32 always: one compiled kernel (a float64 grid would compile a second, ~6 s).
+        self._grid = (np.ascontiguousarray(sdf.values, dtype=np.float32),
+                      np.ascontiguousarray(sdf.origin, dtype=np.float64),
                       1.0 / float(sdf.spacing), float(sdf.band))
 
     def _law_numbers(self, params, mode, cef, cdepth, thickness):
@@ -126,7 +129,12 @@ class MeshContact:
             if mode == "elastic_foundation":
                 modulus = foundation_modulus(params)
                 h = params.thickness if thickness is None else thickness
-                h = np.broadcast_to(np.asarray(h, dtype=np.float64), (n_pts,))
+                try:
+                    h = np.broadcast_to(np.asarray(h, dtype=np.float64), (n_pts,))
+                except ValueError:
+                    raise InputError("thickness must be a scalar or one value per point",
+                                     key="thickness", expected=f"shape () or ({n_pts},)",
+                                     got=np.shape(h)) from None
                 if not (np.isfinite(modulus) and modulus > 0 and np.all(h > 0)):
                     raise InputError("elastic foundation needs a finite modulus > 0 and a "
                                      "thickness > 0", key="params",

@@ -34,8 +34,8 @@ def _hertz(delta, rate, k, expo, bmax, dmax):
     step, dstep = _step(delta, dmax)
     f = k * delta ** expo + bmax * step * rate
     on = f > 0.0
-    return (np.where(on, f, 0.0), np.where(on, k * expo * delta ** (expo - 1.0) + bmax * dstep * rate, 0.0),
-            np.where(on, bmax * step, 0.0))
+    slope = k * expo * delta ** (expo - 1.0) + bmax * dstep * rate
+    return np.where(on, f, 0.0), np.where(on, slope, 0.0), np.where(on, bmax * step, 0.0)
 
 
 def _foundation(delta, rate, area, kef, cef, dmax):

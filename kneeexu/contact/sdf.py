@@ -88,6 +88,7 @@ class SignedDistanceField:
                 np.savez_compressed(fh, origin=self.origin, spacing=self.spacing,
                                     values=self.values, band=self.band, key=self.key,
                                     version=FORMAT_VERSION)
+            os.chmod(tmp, 0o644)  # mkstemp makes it private; the cache is shared like any file
             os.replace(tmp, path)
         except BaseException:
             if os.path.exists(tmp):
@@ -254,7 +255,7 @@ def build_sdf(mesh, spacing: float = DEFAULT_SPACING, margin: float = DEFAULT_MA
                                              return_indices=True)
     values = np.where(in_band, signed,
                       band * np.sign(signed[tuple(nearest)] + 0.0))
-    # A node exactly on the surface has sign 0: keep it at 0 inside the band, outside call it +.
+    # A far node whose nearest band node lies exactly on the surface (d = 0) has no side: call it +.
     values = np.where(~in_band & (values == 0.0), band, values)
     sdf = SignedDistanceField(origin=lo, spacing=float(spacing),
                               values=np.ascontiguousarray(values, dtype=np.float32),

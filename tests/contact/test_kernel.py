@@ -77,7 +77,8 @@ def test_element_mode_sums_per_point_hertz_forces(sphere_sdf):
     assert np.abs(res.penetration - delta).max() < 0.005
     # Each point pushes along its radius: vertical share (R − depth)/dist.
     expected_fz = np.sum(HERTZ.stiffness * delta ** HERTZ.exponent * (R - depth) / dist)
-    print(f"\nelement mode: {np.count_nonzero(res.penetration)} points, F = {-res.force_b[2]:.1f} N "
+    print(f"\nelement mode: {np.count_nonzero(res.penetration)} points, "
+          f"F = {-res.force_b[2]:.1f} N "
           f"(closed form {expected_fz:.1f} N); patch law at the same depth "
           f"{HERTZ.stiffness * depth ** HERTZ.exponent:.1f} N")
     # The per-point depths carry the ≤ 0.005 mm interpolation error; most force comes from

@@ -65,15 +65,15 @@ def test_real_open_cartilage_surface_matches_trimesh(jam_knee):
     err = np.abs(d - exact)
     contact_zone = off_rim & (np.abs(exact) < 1.5)
     accurate = off_rim & (np.abs(exact) < sdf.band - np.sqrt(3.0) * sdf.spacing)
+    rms = np.sqrt(np.mean(err[contact_zone] ** 2))
     print(f"  |error| within 1.5 mm of the surface, > 1 mm from the rim ({contact_zone.sum()} pts):"
-          f" max {err[contact_zone].max():.4f} mm, RMS {np.sqrt(np.mean(err[contact_zone] ** 2)):.4f}"
-          f" mm; |d| < band − √3·h off the rim: max {err[accurate].max():.4f}, "
+          f" max {err[contact_zone].max():.4f} mm, RMS {rms:.4f} mm; |d| < band − √3·h off the rim: max {err[accurate].max():.4f}, "
           f"RMS {np.sqrt(np.mean(err[accurate] ** 2)):.4f} mm")
     # 0.05 mm: 10 % of the grid spacing, 2-5 % of typical cartilage penetrations (measured
     # 0.039 mm max, 0.004 mm RMS; the excess over a smooth surface comes from the segmented
     # mesh's creases, where the exact field has kinks that a trilinear cell smooths).
     assert err[contact_zone].max() < 0.05
-    assert np.sqrt(np.mean(err[contact_zone] ** 2)) < 0.01
+    assert rms < 0.01
     clear = off_rim & (np.abs(exact) > 0.05)
     assert np.all(np.sign(d[clear]) == np.sign(exact[clear]))
 
