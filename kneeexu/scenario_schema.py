@@ -73,6 +73,72 @@ class Geometry:
     sdf_margin: float = field(default=3.0, metadata=_q("mm", positive=True))
 
 
+@dataclass(frozen=True)
+class Meniscus:
+    """One meniscus: cut into wedges joined by 6x6 spring-dampers derived from tissue moduli
+    (kneeexu.tissues.meniscus_matrix.from_tissue_moduli) unless ``matrix`` is given."""
+
+    wedge_angle: float = field(default=0.17453292519943295, metadata=_q("rad", positive=True))
+    youngs_circumferential: float = field(default=120.0, metadata=_q("MPa", positive=True))
+    shear_modulus: float = field(default=57.7, metadata=_q("MPa", positive=True))
+    # Damping matrix = damping_ratio x stiffness matrix [s].
+    damping_ratio: float = field(default=0.01, metadata=_q("s", nonnegative=True))
+    matrix: Optional[MeniscusMatrixBlock] = None
+
+
+class MeniscusMatrixBlock(LawChoice):
+    """An explicit 6x6 wedge-to-wedge matrix: ``{name: explicit, k_theta: ..., ...}``."""
+
+    family = "meniscus matrix"
+
+    @classmethod
+    def registry(cls):
+        from .tissues.meniscus_matrix import MeniscusMatrixParams
+
+        return {"explicit": MeniscusMatrixParams}
+
+
+@dataclass(frozen=True)
+class Quadriceps:
+    """Constant tone on the patella along each muscle's line (source: 7.5 N on four lines)."""
+
+    force_per_line: float = field(default=7.5, metadata=_q("N", nonnegative=True))
+    lines: tuple[str, ...] = ("rectus_femoris", "vastus_medialis", "vastus_lateralis",
+                              "vastus_intermedius")
+
+
+@dataclass(frozen=True)
+class Knee:
+    menisci: dict[str, Meniscus] = field(default_factory=lambda: MappingProxyType(
+        {"medial": Meniscus(), "lateral": Meniscus()}))
+    quadriceps: Quadriceps = field(default_factory=Quadriceps)
+    meniscus_contact: Optional[ContactLaw] = None  # default: the source's 19 / 3.37 / 0.1
+
+
+@dataclass(frozen=True)
+class Solver:
+    step: float = field(default=1e-3, metadata=_q("s", positive=True))
+    spectral_radius: float = field(default=0.8, metadata={"range": (0.0, 1.0)})
+    newton_rel_tol: float = field(default=1e-6, metadata={"positive": True})
+    newton_abs_tol: float = field(default=1e-6, metadata={"positive": True})
+    max_step_halvings: int = field(default=3, metadata={"nonnegative": True})
+    ligament_backend: Literal["symbolic", "python"] = "symbolic"
+    record_period: float = field(default=1e-2, metadata=_q("s", positive=True))
+
+
+@dataclass(frozen=True)
+class PassiveFlexion:
+    """Settle, then prescribe knee flexion 0 -> max -> 0; other tibial and all patellar DOF free."""
+
+    settle_time: float = field(default=0.2, metadata=_q("s", nonnegative=True))
+    max_flexion: float = field(default=2.0943951023931953, metadata=_q("rad", positive=True))
+    cycle_time: float = field(default=2.0, metadata=_q("s", positive=True))
+    gravity: bool = True
+    pressure_map_angles: tuple[float, ...] = field(default=(0.0, 0.5235987755982988,
+                                                            1.0471975511965976, 1.5707963267948966),
+                                                   metadata=_q("rad"))
+
+
 class Experiment(LawChoice):
     """``experiment: {kind: <name>, ...}``."""
 
@@ -81,7 +147,7 @@ class Experiment(LawChoice):
 
     @classmethod
     def registry(cls):
-        return {"contact_check": ContactCheck}
+        return {"contact_check": ContactCheck, "passive_flexion": PassiveFlexion}
 
 
 @dataclass(frozen=True)
@@ -99,4 +165,6 @@ class Scenario:
     geometry: Geometry = field(default_factory=Geometry)
     ligaments: Ligaments = field(default_factory=Ligaments)
     contacts: dict[str, ContactPair] = field(default_factory=lambda: MappingProxyType({}))
+    knee: Knee = field(default_factory=Knee)
+    solver: Solver = field(default_factory=Solver)
     experiment: Optional[Experiment] = None

@@ -146,8 +146,10 @@ def femur_articular_fn(p: np.ndarray) -> np.ndarray:
     x, y, z = p[:, 0], p[:, 1], p[:, 2]
     xy = np.column_stack([x, y])
     w = smoothstep(-12.0, 12.0, z)
-    sdf = ((1.0 - w) * polygon_sdf(xy, CONDYLES["medial"].outline)
-           + w * polygon_sdf(xy, CONDYLES["lateral"].outline))
+    sdf = np.zeros(len(p))
+    for side, weight in (("medial", 1.0 - w), ("lateral", w)):
+        used = weight > 0.0  # each profile only where it contributes
+        sdf[used] += weight[used] * polygon_sdf(xy[used], CONDYLES[side].outline)
     return sdf + articular_drop(z, polar_alpha(x, y))
 
 
@@ -195,7 +197,7 @@ def _outermost_crossing(f, n: int, t_far: float, t_near: float, step: float):
     return 0.5 * (t_in + t_out), found
 
 
-def ray_radius(fn, z, alpha, level: float = 0.0, r_min: float = 1.0, r_max: float = 70.0):
+def ray_radius(fn, z, alpha, level: float = 0.0, r_min: float = 8.0, r_max: float = 56.0):
     """Outermost radius (mm) where ``fn == level`` on rays from the flexion axis.
 
     Rays lie in the sagittal plane at height ``z`` with polar angle ``alpha`` (deg); both are
@@ -211,13 +213,13 @@ def ray_radius(fn, z, alpha, level: float = 0.0, r_min: float = 1.0, r_max: floa
         pts = np.stack([r * c, AXIS_Y + r * s, zz], axis=-1).reshape(-1, 3)
         return fn(pts).reshape(r.shape) - level
 
-    r, found = _outermost_crossing(f, len(z), r_max, r_min, 1.0)
+    r, found = _outermost_crossing(f, len(z), r_max, r_min, 1.5)
     if not np.all(found):
         raise ValueError("ray_radius: a ray does not meet the surface")
     return r.reshape(shape)
 
 
-def femur_bottom_y(x, z, y_lo: float = -2.0, y_hi: float = 30.0) -> np.ndarray:
+def femur_bottom_y(x, z, y_lo: float = -2.0, y_hi: float = 24.0) -> np.ndarray:
     """Height (mm) of the femoral articular surface above the points (x, z), +inf if none."""
     x, z = np.broadcast_arrays(np.asarray(x, float), np.asarray(z, float))
     shape = x.shape
