@@ -46,3 +46,14 @@ class KneeModel:
     # Names of the medial / lateral tibiofemoral contacts.
     tibiofemoral_contacts: tuple[str, ...] = ()
     notes: tuple[str, ...] = ()
+    # Bundle name -> its origin-insertion distance at the imaging (reference) pose [mm].
+    bundle_imaging_lengths: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    # Meniscus bushing name -> its derivation (kneeexu.knee_menisci.WedgeJoint: L, A, I, params).
+    meniscus_joints: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    # Wedge body name -> names of its contacts (against the femur, against the tibia).
+    meniscal_contacts: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    # Bodies that move with the tibia when the knee is flexed rigidly (tibia and wedges).
+    tibia_carried: tuple[str, ...] = ()
+    # Lenhart knee: how smith2019 strands map onto the bundles (kneeexu.knee_bundles.BundleMapping
+    # rows); empty for the default knee.
+    bundle_report: tuple = ()

@@ -46,3 +46,31 @@ def pressure_map(path: Path, points: np.ndarray, pressure: np.ndarray, *, plane=
     fig.savefig(path)
     plt.close(fig)
     return Path(path)
+
+
+def panels(path: Path, groups: dict, *, xlabel: str, ylabel: str, title: str = "",
+           columns: int = 3) -> Path:
+    """One panel per ``groups`` entry ``panel title -> {label: (x, y)}``, shared axis labels."""
+    n = max(len(groups), 1)
+    cols = min(columns, n)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), dpi=100,
+                             squeeze=False)
+    for ax, (name, series) in zip(axes.flat, groups.items()):
+        for label, (x, y) in series.items():
+            ax.plot(x, y, label=label)
+        ax.set_title(name, fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[len(groups):]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel(xlabel)
+    for ax in axes[:, 0]:
+        ax.set_ylabel(ylabel)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return Path(path)

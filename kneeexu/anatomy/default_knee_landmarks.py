@@ -17,7 +17,8 @@ import numpy as np
 from . import default_knee_parts as P
 from . import default_knee_shapes as S
 
-PX, MX, PY, MY, PZ, MZ = ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))
+# March directions for snapping onto a bone surface.
+PX, MX, MY, PZ, MZ = (1, 0, 0), (-1, 0, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)
 
 
 @dataclass(frozen=True)
@@ -67,7 +68,7 @@ PATELLA_SITES = {
     "LPFL_1": (0.5, 1.0, 0.5), "LPFL_2": (0.15, 1.0, 0.5), "LPFL_3": (-0.2, 1.0, 0.5),
     "PT_M": (-1.0, -0.35, 0.5), "PT_C": (-1.0, 0.0, 0.5), "PT_L": (-1.0, 0.35, 0.5),
     "quad_RF": (1.0, 0.0, 0.8), "quad_VI": (1.0, 0.0, 0.3),
-    "quad_VM": (0.85, -0.8, 0.5), "quad_VL": (0.85, 0.8, 0.5),
+    "quad_VM": (1.0, -0.6, 0.5), "quad_VL": (1.0, 0.6, 0.5),
 }
 
 
@@ -137,11 +138,11 @@ def _patellofemoral(pat: dict):
     # to the tubercle) -> upper two thirds of the medial patellar border. LPFL likewise laterally.
     y = S.AXIS_Y
     return [
-        _line("MPFL_1", "ligament", "femur", femur((-4.0, y + 12.0, -60.0), PZ),
+        _line("MPFL_1", "ligament", "femur", femur((-5.0, y + 13.0, -60.0), PZ),
               "patella", pat["MPFL_1"]),
-        _line("MPFL_2", "ligament", "femur", femur((-5.0, y + 9.0, -60.0), PZ),
+        _line("MPFL_2", "ligament", "femur", femur((-5.0, y + 10.5, -60.0), PZ),
               "patella", pat["MPFL_2"]),
-        _line("MPFL_3", "ligament", "femur", femur((-5.0, y + 6.0, -60.0), PZ),
+        _line("MPFL_3", "ligament", "femur", femur((-4.5, y + 8.0, -60.0), PZ),
               "patella", pat["MPFL_3"]),
         _line("LPFL_1", "ligament", "femur", femur((3.0, y + 6.0, 60.0), MZ),
               "patella", pat["LPFL_1"]),
@@ -168,11 +169,11 @@ def _menisci(horns: dict):
         _line("horn_MA", "horn", "meniscus_medial", m["anterior_horn"],
               "tibia", tibia((22.0, 10.0, -7.0), MY)),
         _line("horn_MP", "horn", "meniscus_medial", m["posterior_horn"],
-              "tibia", tibia((-14.0, 10.0, -8.0), MY)),
+              "tibia", tibia((-13.0, 10.0, -11.0), MY)),
         _line("horn_LA", "horn", "meniscus_lateral", lat["anterior_horn"],
               "tibia", tibia((15.0, 10.0, 6.0), MY)),
         _line("horn_LP", "horn", "meniscus_lateral", lat["posterior_horn"],
-              "tibia", tibia((-9.0, 10.0, 3.0), MY)),
+              "tibia", tibia((-7.0, 10.0, 8.0), MY)),
         _line("AIML", "ligament", "meniscus_medial", m["transverse"],
               "meniscus_lateral", lat["transverse"]),
     ]

@@ -109,7 +109,8 @@ def _split_cells(p: np.ndarray) -> np.ndarray:
     def min_angle(x, y, z):
         def ang(o, q, r):
             u, w = q - o, r - o
-            cos = np.sum(u * w, -1) / np.maximum(np.linalg.norm(u, axis=-1) * np.linalg.norm(w, axis=-1), 1e-12)
+            norms = np.linalg.norm(u, axis=-1) * np.linalg.norm(w, axis=-1)
+            cos = np.sum(u * w, -1) / np.maximum(norms, 1e-12)
             return np.arccos(np.clip(cos, -1.0, 1.0))
         return np.minimum(np.minimum(ang(x, y, z), ang(y, z, x)), ang(z, x, y))
 
@@ -192,15 +193,17 @@ def _orient_outward(verts: np.ndarray, faces: np.ndarray):
 # --------------------------------------------------------------------------- surface nets
 
 
-def surface_nets(fn, lo, hi, h: float):
+def surface_nets(fn, lo, hi, h: float, phase: float = 0.381966):
     """Mesh the zero level set of ``fn`` (negative inside, mm) on a regular grid of spacing ``h``.
 
     ``fn`` maps points (N, 3) to values (N,). The solid must stay strictly inside the box
     ``[lo, hi]``. Naive surface nets: one vertex per sign-changing cell at the mean of its edge
     crossings, one quad per sign-changing grid edge; a closed solid gives a closed mesh.
+    The grid is shifted by ``phase * h`` so that its nodes miss the round numbers the shapes are
+    built from (a surface through a node gives two cells the same vertex).
     Returns ``(vertices, faces)`` with outward faces.
     """
-    axes = [np.arange(lo[k], hi[k] + 0.5 * h, h) for k in range(3)]
+    axes = [np.arange(lo[k] + phase * h, hi[k] + 0.5 * h, h) for k in range(3)]
     gx, gy, gz = np.meshgrid(*axes, indexing="ij")
     f = fn(np.stack([gx, gy, gz], axis=-1).reshape(-1, 3)).reshape(gx.shape)
     if np.any(f[[0, -1], :, :] <= 0) or np.any(f[:, [0, -1], :] <= 0) or np.any(f[:, :, [0, -1]] <= 0):

@@ -75,7 +75,11 @@ def _fc_edges(alpha):
 
 
 def femoral_cartilage_grid():
-    """(z, alpha) node grids (deg) and the cell mask of the femoral cartilage sheet."""
+    """(z mm, alpha deg) node grids and the cell mask of the femoral cartilage sheet.
+
+    Columns split at the notch walls and rows at the notch front, and the edge columns follow
+    the cartilage outline, so every edge of the sheet runs along grid lines (no staircase).
+    """
     n1, n2, n3 = _FC_COLS
     m1, m2 = _FC_ROWS
     u = np.linspace(0.0, 1.0, n1 + n2 + n3 + 1)
@@ -83,9 +87,9 @@ def femoral_cartilage_grid():
     v1 = np.linspace(0.0, 1.0, m1 + 1)
     v2 = np.linspace(0.0, 1.0, m2 + 1)[1:]
     top = _fc_alpha_top(z_nominal)[:, None]
-    alpha = np.concatenate([
-        np.broadcast_to(FC_ALPHA_POSTERIOR + (S.NOTCH_FRONT_ALPHA - FC_ALPHA_POSTERIOR) * v1, (len(u), m1 + 1)),
-        S.NOTCH_FRONT_ALPHA + (top - S.NOTCH_FRONT_ALPHA) * v2[None, :]], axis=1)
+    condylar = FC_ALPHA_POSTERIOR + (S.NOTCH_FRONT_ALPHA - FC_ALPHA_POSTERIOR) * v1
+    alpha = np.concatenate([np.broadcast_to(condylar, (len(u), m1 + 1)),
+                            S.NOTCH_FRONT_ALPHA + (top - S.NOTCH_FRONT_ALPHA) * v2[None, :]], axis=1)
     z_med, z_lat = _fc_edges(alpha)
     w = S.NOTCH_HALF_WIDTH
     k = np.arange(len(u))[:, None].astype(float)
@@ -149,7 +153,7 @@ def _patella_cartilage_params(n: int):
 def _patella_bone_params(a, b):
     """(alpha deg, z mm) of the patella bone at disc coordinates (a: apex -1 .. base +1, b: medial
     -1 .. lateral +1); the outline narrows towards the apex."""
-    s = -2.0 + 22.0 * a
+    s = -3.0 + 24.0 * a
     half_width = 21.0 * (1.0 - 0.3 * smoothstep(0.0, -1.0, a))
     return PATELLA_ALPHA + np.degrees(s / PATELLA_RADIUS), PATELLA_Z + half_width * b
 
@@ -212,12 +216,16 @@ class MeniscusSpec:
     width: tuple
     height: float
     inner_height: float = 0.8
+    horn_length: float = 25.0  # angular extent of the tapering, inward-curling horns, deg
+    horn_curl: float = 0.3     # the horn tips lie this fraction inside the outline
     rows: int = 64
 
 
+# Arcs of about 215 deg (medial) and 255 deg (lateral) about the meniscus centre, so that 10 deg
+# wedges give the source's 19 medial and 25 lateral parts.
 MENISCI = {
-    "medial": MeniscusSpec("medial", 55.0, (7.5, 12.5), 7.0, rows=60),
-    "lateral": MeniscusSpec("lateral", 26.0, (8.5, 8.5), 6.5, rows=72),
+    "medial": MeniscusSpec("medial", 72.0, (7.5, 12.5), 7.0, rows=52),
+    "lateral": MeniscusSpec("lateral", 52.0, (8.5, 8.5), 6.5, horn_curl=0.4, rows=64),
 }
 
 
@@ -247,11 +255,12 @@ def meniscus_footprint(spec: MeniscusSpec, cols: int = 5):
     ax, az = ax - 0.5, az - 0.5  # just inside the cartilage outline
     phi = np.linspace(spec.half_opening, 360.0 - spec.half_opening, spec.rows + 1)
     dx, dz = _meniscus_dirs(spec, phi)
-    r_out = 1.0 / np.sqrt((dx / ax) ** 2 + (dz / az) ** 2)
+    end_dist = np.minimum(phi - phi[0], phi[-1] - phi)
+    taper = smoothstep(0.0, spec.horn_length, end_dist)
+    # The horns curl inwards towards their attachments beside the tibial spine.
+    r_out = (1.0 - spec.horn_curl * (1.0 - taper)) / np.sqrt((dx / ax) ** 2 + (dz / az) ** 2)
     w_ant, w_post = spec.width
     width = 0.5 * (w_ant + w_post) + 0.5 * (w_ant - w_post) * np.sin(np.radians(phi))
-    end_dist = np.minimum(phi - phi[0], phi[-1] - phi)
-    taper = smoothstep(0.0, 18.0, end_dist)
     width = width * (0.65 + 0.35 * taper)
     steps = np.arange(0.0, width.max() + 0.26, 0.5)
     r = r_out[:, None] - steps[None, :]

@@ -38,7 +38,7 @@ LATERAL_ZC = -MEDIAL_ZC
 # Coronal radii of the condyles' articular surfaces.
 CORONAL_R = {"medial": 18.0, "lateral": 16.0}
 # Trochlear groove: position, depth, half-width; lateral facet higher than the medial one.
-GROOVE_Z, GROOVE_DEPTH, GROOVE_HALF_WIDTH, MEDIAL_FACET_DROP = 2.0, 5.5, 17.0, 1.5
+GROOVE_Z, GROOVE_DEPTH, GROOVE_HALF_WIDTH, MEDIAL_FACET_DROP = 2.0, 6.5, 17.0, 1.5
 
 # Tibial plateau cartilage compartments: ellipse centre (x, z), semi-axes (x, z).
 TIBIAL_COMPARTMENT = {"medial": ((0.5, -21.0), (22.5, 14.0)),
@@ -153,10 +153,15 @@ def femur_articular_fn(p: np.ndarray) -> np.ndarray:
     return sdf + articular_drop(z, polar_alpha(x, y))
 
 
-_NOTCH_POLY = np.array([
-    [np.cos(np.radians(NOTCH_FRONT_ALPHA)) * 17.0, AXIS_Y + np.sin(np.radians(NOTCH_FRONT_ALPHA)) * 17.0],
-    [np.cos(np.radians(NOTCH_FRONT_ALPHA)) * 50.0, AXIS_Y + np.sin(np.radians(NOTCH_FRONT_ALPHA)) * 50.0],
-    [-45.0, -30.0], [-45.0, 32.0], [-13.0, 31.0]])
+def _on_ray(alpha_deg: float, r: float):
+    a = np.radians(alpha_deg)
+    return [r * np.cos(a), AXIS_Y + r * np.sin(a)]
+
+
+# Sagittal outline of the notch's empty space: its front wall on the ray NOTCH_FRONT_ALPHA
+# (where the femoral cartilage's notch edge ends), its roof rising to the posterior femur.
+_NOTCH_POLY = np.array([_on_ray(NOTCH_FRONT_ALPHA, 17.0), _on_ray(NOTCH_FRONT_ALPHA, 50.0),
+                        [-45.0, -30.0], [-45.0, 32.0], [-13.0, 31.0]])
 
 
 def femur_bone_fn(p: np.ndarray) -> np.ndarray:
@@ -255,16 +260,19 @@ def tibial_cartilage_top(x, z, side: str):
     return -TF_GAP + dish(x - cx, r_sag) + dish(z - cz, r_cor) - rim
 
 
-def _compartment_q(x, z, side: str, grow: float = 0.0):
+def _compartment_q(x, z, side: str):
+    """Elliptical radius in a cartilage compartment: 0 at its centre, 1 on its outline."""
     (cx, cz), (ax, az) = TIBIAL_COMPARTMENT[side]
-    return np.sqrt(((x - cx) / (ax + grow)) ** 2 + ((z - cz) / (az + grow)) ** 2)
+    return np.sqrt(((x - cx) / ax) ** 2 + ((z - cz) / az) ** 2)
 
 
 def tibia_top_y(x, z):
     """Height (mm) of the proximal tibia's bone surface: cartilage beds, eminence, rim."""
-    # Beyond the cartilage beds the bone falls away gently to the plateau rim.
-    hm = tibial_cartilage_top(x, z, "medial") - T_TIBIAL - 3.0 * smoothstep(1.0, 1.6, _compartment_q(x, z, "medial"))
-    hl = tibial_cartilage_top(x, z, "lateral") - T_TIBIAL - 3.0 * smoothstep(1.0, 1.6, _compartment_q(x, z, "lateral"))
+    def bed(side):  # beyond its cartilage the bone falls away gently to the plateau rim
+        fall = 3.0 * smoothstep(1.0, 1.6, _compartment_q(x, z, side))
+        return tibial_cartilage_top(x, z, side) - T_TIBIAL - fall
+
+    hm, hl = bed("medial"), bed("lateral")
     wm = 1.0 - smoothstep(-9.0, -4.0, z)
     wl = smoothstep(4.0, 9.0, z)
     eminence = (7.0 * np.exp(-((x - 1.0) / 6.0) ** 2 - ((z + 4.5) / 2.5) ** 2)
@@ -275,14 +283,15 @@ def tibia_top_y(x, z):
 def plateau_outline_sdf(x, z):
     """Signed distance (mm, approximate) to the tibial plateau outline in the transverse plane.
 
-    A superellipse, longer antero-posteriorly on the medial side, with the shallow posterior
-    intercondylar notch where the PCL inserts below the plateau.
+    A rounded rectangle (superellipse of degree 4) around both cartilage compartments, longer
+    antero-posteriorly on the medial side, with the shallow posterior intercondylar notch where
+    the PCL inserts below the plateau.
     """
     x, z = np.asarray(x, float), np.asarray(z, float)
-    half_ap = 22.5 - 1.5 * np.tanh(z / 12.0)
+    half_ap = 23.25 - 1.25 * np.tanh(z / 12.0)
     centre_x = 1.0 + 0.75 * np.tanh(z / 12.0)
     u, v = np.abs(x - centre_x) / half_ap, np.abs(z) / PLATEAU_HALF_WIDTH
-    f = ((u ** 2.6 + v ** 2.6) ** (1.0 / 2.6) - 1.0) * half_ap
+    f = ((u ** 4 + v ** 4) ** 0.25 - 1.0) * half_ap
     return smax(f, -ellipse_sdf(x, z, -25.0, 0.0, 6.0, 9.0), 3.0)
 
 

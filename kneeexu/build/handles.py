@@ -65,8 +65,11 @@ class BushingHandle:
 
 @dataclass
 class ContactHandle:
-    """A mesh contact pair as user-function loads: ``loads`` keyed force_a, torque_a, force_b,
-    torque_b (only for moving bodies); ``coupling`` evaluates the contact object."""
+    """A mesh contact pair. Loads coupling: ``loads`` keyed force_a, torque_a, force_b,
+    torque_b (only for moving bodies), ``coupling`` evaluates the contact object. Batched
+    coupling: ``loads`` is empty and ``coupling`` is the pair's view of the one
+    ObjectGenericODE2 that carries every pair (:mod:`kneeexu.build.contact_batch`). Both have
+    ``coupling.last`` and the same sensor channels."""
 
     name: str
     loads: dict[str, Any]
@@ -78,6 +81,17 @@ class ContactHandle:
 
 
 Handle = BodyHandle | LigamentHandle | BushingHandle | ContactHandle
+
+
+@dataclass(frozen=True)
+class SensorColumns:
+    """Value columns ``start:stop`` of an Exudyn sensor that records several parts at once
+    (the batched contact coupling records every pair in one sensor): a handle's ``sensors``
+    entry that :func:`sensor_data` reads as time plus those columns."""
+
+    sensor: Any
+    start: int
+    stop: int
 
 
 class Handles(Mapping):
@@ -121,7 +135,8 @@ class Handles(Mapping):
         return self.of_kind("contact")
 
     def sensor_numbers(self) -> dict[str, Any]:
-        """Every sensor as ``"<part>/<channel>"`` → Exudyn sensor number."""
+        """Every sensor as ``"<part>/<channel>"`` → Exudyn sensor number (or the
+        :class:`SensorColumns` of a shared sensor)."""
         return {f"{name}/{channel}": s for name, h in self._items.items()
                 for channel, s in h.sensors.items()}
 
@@ -131,7 +146,18 @@ def sensor_data(mbs, handles: Handles) -> dict[str, np.ndarray]:
     then the channel's values in internal units). Works after a failed run too: it returns
     what was stored until then."""
     out = {}
+    stored: dict[Any, np.ndarray] = {}  # a shared sensor is read once, not once per part
     for key, s in handles.sensor_numbers().items():
-        data = np.asarray(mbs.GetSensorStoredData(s), dtype=float)
-        out[key] = data.reshape(-1, data.shape[-1]) if data.size else np.zeros((0, 2))
+        number = s.sensor if isinstance(s, SensorColumns) else s
+        if int(number) not in stored:
+            data = np.asarray(mbs.GetSensorStoredData(number), dtype=float)
+            stored[int(number)] = data.reshape(-1, data.shape[-1]) if data.size else None
+        data = stored[int(number)]
+        if data is None:
+            out[key] = np.zeros((0, 2) if not isinstance(s, SensorColumns)
+                                else (0, 1 + s.stop - s.start))
+        elif isinstance(s, SensorColumns):
+            out[key] = data[:, np.r_[0, 1 + s.start:1 + s.stop]]
+        else:
+            out[key] = data
     return out

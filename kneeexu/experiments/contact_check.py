@@ -93,13 +93,24 @@ def _deepest_distance(contact: MeshContact, pose_a: Pose, pose_b: Pose) -> float
 
 
 def first_touch(contact: MeshContact, pose_a: Pose, pose_b: Pose, direction: np.ndarray,
-                span: float = 20.0, tol: float = 1e-4) -> float:
-    """Offset s [mm] along ``direction`` (global) at which B's deepest point just touches A."""
+                span: float = 20.0, march: float = 0.25, tol: float = 1e-4) -> float:
+    """Offset s [mm] along ``direction`` (global) at which B's deepest point just touches A.
+
+    Marches in from ``-span`` in steps of ``march`` [mm] to the first overlap, then bisects:
+    a thin cartilage shell can be passed right through, so "far in" need not mean overlapping.
+    """
     def g(s):
         return _deepest_distance(contact, pose_a, Pose(pose_b.rotation, pose_b.translation + s * direction))
 
-    lo, hi = -span, span  # g(lo) > 0 (apart), g(hi) < 0 (overlapping)
-    if not (g(lo) > 0 > g(hi)):
+    if not g(-span) > 0:
+        raise InputError("surfaces overlap even when pulled apart by the search span",
+                         expected=f"separation at {span} mm back from the reference pose")
+    lo = -span
+    for hi in np.arange(-span + march, span + march / 2, march):
+        if g(hi) < 0:
+            break
+        lo = hi
+    else:
         raise InputError("surfaces never come into contact along the approach direction",
                          expected=f"first touch within ±{span} mm of the reference pose")
     while hi - lo > tol:

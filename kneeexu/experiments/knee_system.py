@@ -1,0 +1,174 @@
+"""A :class:`~kneeexu.knee_model.KneeModel` built into Exudyn for a knee experiment.
+
+What the builder does not know about and an experiment needs: the flexion driver (femur →
+tibia, :mod:`kneeexu.build.drivers`), the quadriceps tone on the patella, optional constant
+loads (tests), timing counters around every contact evaluation, and pre-step hooks (progress,
+follower forces, recording arrays the sensors cannot hold).
+
+Quadriceps: each line is a constant-magnitude force at its patellar point directed at its
+femoral origin. The direction follows the patella: it is recomputed in the pre-step function
+from the converged pose at the start of each step and held during the step (a 7.5 N force
+turning by well under a milliradian per 1 ms step; freezing it costs nothing in Newton
+iterations, unlike a frozen contact force).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import exudyn as exu
+import numpy as np
+from exudyn import itemInterface as eii
+
+from ..build import DEFAULT_GRAVITY, Handles, assemble_system, build
+from ..build.drivers import FlexionDriverHandle, add_driver_sensors, add_flexion_driver
+from ..errors import InputError
+from ..knee_model import KneeModel, QuadricepsLine
+from ..knee_parts import KneeParts
+
+OVT = exu.OutputVariableType
+FEMUR, TIBIA, PATELLA = "femur", "tibia", "patella"
+
+
+class TimedContact:
+    """A contact object whose ``evaluate`` calls are counted and timed (wall seconds)."""
+
+    def __init__(self, contact):
+        self.contact = contact
+        self.calls = 0
+        self.seconds = 0.0
+
+    def evaluate(self, pose_a, pose_b, vel_a, vel_b, want_jacobian=False):
+        t0 = time.perf_counter()
+        out = self.contact.evaluate(pose_a, pose_b, vel_a, vel_b, want_jacobian)
+        self.seconds += time.perf_counter() - t0
+        self.calls += 1
+        return out
+
+    def __getattr__(self, name):
+        return getattr(self.contact, name)
+
+
+@dataclass
+class QuadricepsLoad:
+    line: QuadricepsLine
+    marker: Any
+    load: Any
+
+
+@dataclass
+class KneeSystem:
+    """The built system. ``hooks`` are called as ``hook(system, t)`` before every step."""
+
+    sc: Any
+    mbs: Any
+    knee: KneeModel
+    handles: Handles
+    driver: FlexionDriverHandle | None
+    quadriceps: list[QuadricepsLoad]
+    contacts: dict[str, TimedContact]
+    hooks: list[Callable] = field(default_factory=list)
+    pre_step: Any = None  # the function Exudyn calls, kept alive here
+
+    def body_state(self, name: str):
+        """((position [mm], rotation), (velocity [mm/s], angular velocity [rad/s])) of a body
+        in the current configuration, all global."""
+        h = self.handles[name]
+        if h.fixed:
+            return ((np.asarray(h.reference_position, float),
+                     np.asarray(h.reference_rotation, float)), (np.zeros(3), np.zeros(3)))
+        out = self.mbs.GetNodeOutput
+        return ((np.asarray(out(h.node, OVT.Position)),
+                 np.asarray(out(h.node, OVT.RotationMatrix)).reshape(3, 3)),
+                (np.asarray(out(h.node, OVT.Velocity)),
+                 np.asarray(out(h.node, OVT.AngularVelocity))))
+
+    def contact_result(self, pair: str):
+        """The full contact result (per point pressure and forces) of contact pair ``pair``
+        in the current state, evaluated outside the timing counters."""
+        spec = self.handles[pair].spec
+        (pa, va), (pb, vb) = self.body_state(spec.body_a), self.body_state(spec.body_b)
+        return self.contacts[spec.contact].contact.evaluate(pa, pb, va, vb, False)
+
+    def contact_seconds(self) -> tuple[float, int]:
+        """Wall time [s] spent in contact evaluations by the solver, and their number."""
+        return (sum(c.seconds for c in self.contacts.values()),
+                sum(c.calls for c in self.contacts.values()))
+
+    def reset_counters(self) -> None:
+        for c in self.contacts.values():
+            c.seconds, c.calls = 0.0, 0
+
+    def update_quadriceps(self) -> None:
+        if not self.quadriceps:
+            return
+        (p, r), _ = self.body_state(PATELLA)
+        for q in self.quadriceps:
+            at = p + r @ np.asarray(q.line.point, float)
+            d = np.asarray(q.line.origin, float) - at
+            self.mbs.SetLoadParameter(q.load, "loadVector",
+                                      (q.line.force / np.linalg.norm(d)) * d)
+
+
+def _without_contacts(parts: KneeParts) -> KneeParts:
+    return KneeParts(bodies=parts.bodies, ligaments=parts.ligaments, bushings=parts.bushings)
+
+
+def build_knee_system(knee: KneeModel, *, ligament_backend: str = "symbolic",
+                      gravity: bool = True, flexion: Callable[[float], float] | None = None,
+                      contacts_enabled: bool = True, quadriceps: bool = True,
+                      loads: Mapping[str, Any] | None = None) -> KneeSystem:
+    """Build ``knee`` (its femur must be fixed) into a new Exudyn system and assemble it.
+
+    flexion: prescribed knee flexion angle(t) [rad] (None: the tibia is free in 6 DOF).
+    contacts_enabled=False leaves every contact out (benchmark split). loads: constant global
+    forces [N] at bodies' reference points, by body name (tests).
+    """
+    parts = knee.parts
+    if not parts.body(FEMUR).fixed:
+        raise InputError("the knee experiments need the femur fixed to ground",
+                         key="parts.femur.fixed", expected=True, got=False)
+    contacts = {name: TimedContact(c) for name, c in knee.contacts.items()}
+    if not contacts_enabled:
+        parts, contacts = _without_contacts(parts), {}
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    g = DEFAULT_GRAVITY if gravity else (0.0, 0.0, 0.0)
+    handles = build(mbs, parts, contacts=contacts, ligament_backend=ligament_backend,
+                    gravity=g, assemble=False)
+    driver = None
+    if flexion is not None:
+        point, direction = knee.flexion_axis
+        driver = add_flexion_driver(mbs, "flexion_driver", handles[FEMUR], handles[TIBIA],
+                                    point, direction, flexion)
+        handles.add(driver)
+        add_driver_sensors(mbs, driver)
+    quads = []
+    if quadriceps and knee.quadriceps:
+        patella = handles[PATELLA]
+        for line in knee.quadriceps:
+            m = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=patella.body,
+                                                     localPosition=list(line.point)))
+            load = mbs.AddLoad(eii.LoadForceVector(name=f"quadriceps:{line.name}",
+                                                   markerNumber=m, loadVector=[0.0, 0.0, 0.0],
+                                                   bodyFixed=False))
+            quads.append(QuadricepsLoad(line, m, load))
+    for body, force in (loads or {}).items():
+        mbs.AddLoad(eii.LoadForceVector(name=f"load:{body}", markerNumber=handles[body].marker,
+                                        loadVector=[float(x) for x in force], bodyFixed=False))
+    system = KneeSystem(sc, mbs, knee, handles, driver, quads, contacts)
+    assemble_system(mbs, handles)
+    system.update_quadriceps()  # the direction at the start pose
+
+    def pre_step(mbs, t):
+        system.update_quadriceps()
+        for hook in system.hooks:
+            hook(system, t)
+        return True
+
+    mbs.SetPreStepUserFunction(pre_step)
+    system.pre_step = pre_step
+    return system

@@ -1,0 +1,206 @@
+"""Passive flexion: settle the knee at full extension, then flex it 0 → max → 0.
+
+The femur is fixed; the tibia's Grood–Suntay flexion is prescribed (its other five DOF and all
+patellar and meniscal DOF are free); gravity on or off per scenario; the quadriceps lines pull
+the patella with a constant tone whose direction follows it (:mod:`.knee_system`).
+
+Flexion profile (:func:`flexion_profile`): held at 0 during ``settle_time``, then
+θ = θmax·(1 − cos 2πs)/2 with s = (t − settle)/cycle_time, so the angle and its rate are
+continuous (zero rate at both ends of the cycle; the angular acceleration steps to
+2π²θmax/T², 10 rad/s² for 120° in 2 s, which the prescribed joint takes without trouble).
+
+Robustness: :func:`kneeexu.build.run_dynamic` retries Newton failures with halved steps; if the
+run still fails, :func:`run` writes what it has (time series so far, the last converged state,
+the failure message) into the run folder and re-raises :class:`SimulationFailed` naming the
+time reached and the contact or connector with the largest or a non-finite force.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import exudyn as exu
+import numpy as np
+
+from ..build import RunReport, SimulationFailed, run_dynamic, solver_settings
+from ..knee_model import KneeModel
+from ..results import write_arrays
+from .knee_system import PATELLA, KneeSystem, build_knee_system
+
+
+def flexion_profile(settle_time: float, cycle_time: float,
+                    max_flexion: float) -> Callable[[float], float]:
+    """θ(t) [rad]: 0 while settling, a raised-cosine cycle 0 → max → 0, then 0."""
+    def angle(t: float) -> float:
+        s = (t - settle_time) / cycle_time
+        if s <= 0.0 or s >= 1.0:
+            return 0.0
+        return 0.5 * max_flexion * (1.0 - math.cos(2.0 * math.pi * s))
+    return angle
+
+
+class ProgressHook:
+    """Prints simulated time and wall time each time another ~10 % of the run is done."""
+
+    def __init__(self, end_time: float, progress=print, fraction: float = 0.1):
+        self.end_time, self.progress, self.fraction = end_time, progress, fraction
+        self.reset()
+
+    def reset(self):
+        self.next = self.fraction
+        self.started = time.perf_counter()
+        self.last_t = -1.0
+
+    def __call__(self, system: KneeSystem, t: float) -> None:
+        if t < self.last_t:  # run_dynamic restarted the run with a smaller step
+            self.reset()
+            self.progress(f"  restarting at t = {t:.3f} s with a smaller step")
+        self.last_t = t
+        done = t / self.end_time
+        if done + 1e-9 >= self.next:
+            self.progress(f"  t = {t:.3f} s of {self.end_time:.3f} s ({100 * done:3.0f} %), "
+                          f"wall {time.perf_counter() - self.started:.1f} s")
+            while self.next <= done + 1e-9:
+                self.next += self.fraction
+
+
+class PressureHook:
+    """Records the patellofemoral contact's per-element pressure [MPa] and force vectors [N]
+    (global) at every ``period`` [s], from the converged state at the start of a step."""
+
+    def __init__(self, pair: str, period: float):
+        self.pair, self.period = pair, period
+        self.reset()
+
+    def reset(self):
+        self.times, self.pressure, self.element_force = [], [], []
+        self.next = 0.0
+
+    def record(self, system: KneeSystem, t: float) -> None:
+        res = system.contact_result(self.pair)
+        self.times.append(t)
+        self.pressure.append(np.array(res.pressure, float))
+        self.element_force.append(np.array(res.point_force, float))
+
+    def __call__(self, system: KneeSystem, t: float) -> None:
+        if self.times and t < self.times[-1]:
+            self.reset()
+        if t + 1e-9 >= self.next:
+            self.record(system, t)
+            self.next = (round(t / self.period) + 1) * self.period
+
+
+@dataclass
+class FlexionRun:
+    """A finished run: the system (state at the end), its report, the sensor data, the
+    prescribed angle function and the patellar pressure record (times [s], pressure [MPa]
+    (T, N), element forces [N] (T, N, 3), global)."""
+
+    system: KneeSystem
+    report: RunReport
+    data: dict
+    angle: Callable[[float], float]
+    pressure: tuple | None
+    settle_time: float
+    end_time: float
+    wall_time: float = 0.0
+    map_angles: tuple = ()  # rad, where to draw the patellar pressure map
+
+
+def run(knee: KneeModel, scenario, *, progress=print, run_dir: Path | None = None,
+        end_time: float | None = None, ligament_backend: str | None = None,
+        contacts_enabled: bool = True, gravity: bool | None = None, loads=None,
+        quadriceps: bool = True) -> FlexionRun:
+    """Simulate ``scenario``'s passive flexion on ``knee``.
+
+    end_time [s] cuts the run short (default settle_time + cycle_time); ligament_backend and
+    gravity default to the scenario's. On failure after the retries, writes the data so far,
+    the last converged state and the message into ``run_dir`` (if given) and re-raises.
+    """
+    exp, sol = scenario.experiment, scenario.solver
+    angle = flexion_profile(exp.settle_time, exp.cycle_time, exp.max_flexion)
+    t_end = end_time if end_time is not None else exp.settle_time + exp.cycle_time
+    system = build_knee_system(
+        knee, ligament_backend=ligament_backend or sol.ligament_backend,
+        gravity=exp.gravity if gravity is None else gravity, flexion=angle,
+        contacts_enabled=contacts_enabled, quadriceps=quadriceps, loads=loads)
+    pf = knee.patellofemoral_contact if contacts_enabled else None
+    pressure = PressureHook(_pf_pair(system, pf), sol.record_period) if pf else None
+    system.hooks.append(ProgressHook(t_end, progress))
+    if pressure:
+        system.hooks.append(pressure)
+    settings = solver_settings(t_end, sol.step, spectral_radius=sol.spectral_radius,
+                               newton_rel_tol=sol.newton_rel_tol,
+                               newton_abs_tol=sol.newton_abs_tol,
+                               record_period=sol.record_period)
+    progress(f"  simulating {t_end:.3f} s at h = {1e3 * sol.step:g} ms: "
+             f"{len(knee.parts.bodies)} bodies, {len(knee.parts.ligaments)} ligaments, "
+             f"{len(system.handles.contacts)} contact pairs")
+    started = time.perf_counter()
+    try:
+        report = run_dynamic(system.mbs, settings, system.handles,
+                             max_halvings=sol.max_step_halvings)
+    except SimulationFailed as exc:
+        if run_dir is not None:
+            write_failure(Path(run_dir), system, exc)
+            raise SimulationFailed(f"{exc}; data so far and the last converged state are in "
+                                   f"{run_dir}", time_reached=exc.time_reached,
+                                   attempts=exc.attempts, culprit=exc.culprit,
+                                   sensor_data=exc.sensor_data) from exc
+        raise
+    wall = time.perf_counter() - started
+    if pressure:
+        # The pre-step hook saw every step's start; add the final converged state.
+        if not pressure.times or pressure.times[-1] < t_end - 1e-9:
+            pressure.record(system, t_end)
+        arrays = (np.asarray(pressure.times), np.asarray(pressure.pressure),
+                  np.asarray(pressure.element_force))
+    else:
+        arrays = None
+    progress(f"  done: {report.steps_taken} steps in {wall:.1f} s wall "
+             f"({1e3 * wall / max(report.steps_taken, 1):.2f} ms/step, "
+             f"{report.newton_iterations / max(report.steps_taken, 1):.2f} Newton it/step)")
+    return FlexionRun(system, report, report.sensor_data, angle, arrays, exp.settle_time,
+                      t_end, wall, tuple(exp.pressure_map_angles))
+
+
+def _pf_pair(system: KneeSystem, contact_name: str) -> str:
+    """The contact pair evaluated by the contact object ``contact_name``."""
+    for name, h in system.handles.contacts.items():
+        if h.spec.contact == contact_name:
+            return name
+    raise KeyError(f"no contact pair uses the patellofemoral contact '{contact_name}'")
+
+
+def write_failure(run_dir: Path, system: KneeSystem, exc: SimulationFailed) -> None:
+    """failure.txt (message, attempts), last_good_state.npz (the last converged state:
+    time, ODE2 coordinates and velocities, every moving body's pose) and the recorded
+    sensor data so far (sensors_so_far.npz, internal units as named)."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    mbs = system.mbs
+    start = exu.ConfigurationType.StartOfStep
+    lines = [str(exc), "", "attempts (step [s], time reached [s], solver message):"]
+    lines += [f"  {s:.6g}  {t:.6g}  {m}" for s, t, m in exc.attempts]
+    (run_dir / "failure.txt").write_text("\n".join(lines) + "\n")
+    try:
+        t_good = float(mbs.systemData.GetTime(start))
+    except (TypeError, exu.ExudynError):
+        t_good = float("nan")
+    arrays = {"time": ("s", np.array([t_good])),
+              "ode2_coordinates": ("1", np.asarray(mbs.systemData.GetODE2Coordinates(start))),
+              "ode2_velocities": ("1", np.asarray(mbs.systemData.GetODE2Coordinates_t(start)))}
+    for name, h in system.handles.bodies.items():
+        if h.fixed:
+            continue
+        arrays[f"{name}/position"] = ("mm", np.asarray(
+            mbs.GetNodeOutput(h.node, exu.OutputVariableType.Position, start)))
+        arrays[f"{name}/rotation"] = ("1", np.asarray(
+            mbs.GetNodeOutput(h.node, exu.OutputVariableType.RotationMatrix, start)))
+    write_arrays(run_dir / "last_good_state.npz", arrays)
+    data = {k: ("1", v) for k, v in exc.sensor_data.items() if np.size(v)}
+    if data:
+        write_arrays(run_dir / "sensors_so_far.npz", data)

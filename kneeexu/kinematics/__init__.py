@@ -1,0 +1,1 @@
+"""Joint kinematics from body poses (pure numpy)."""

@@ -1,0 +1,10 @@
+# The same passive flexion on the real MRI knee (Lenhart 2015 / Smith 2019,
+# ../shared/data/jam_healthy_knee). Ligament attachments come from smith2019.osim's strands
+# mapped onto the source bundles (merged and left-out strands are listed in the model's notes);
+# the stiffness table stays the source's. The femoral cartilage is built from the subchondral
+# bone (2 mm offset): the data set has none.
+extends: knee_passive_flexion.yaml
+name: knee_passive_flexion_lenhart
+geometry:
+  knee: lenhart2015
+  femoral_cartilage_thickness: 2 mm
