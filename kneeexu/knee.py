@@ -45,7 +45,7 @@ from .knee_parts import KneeParts, LigamentSpec, RigidBodySpec
 from .units import DENSITY_BONE, DENSITY_MENISCUS
 
 __all__ = ["describe_knee", "lenhart_bundle_report", "body_poses", "ligament_lengths",
-           "meniscus_joint_table", "DEFAULT_QUADRICEPS", "LENHART_QUADRICEPS", "SOURCE_BUNDLES"]
+           "meniscus_joint_table", "meniscus_markdown", "DEFAULT_QUADRICEPS", "LENHART_QUADRICEPS", "SOURCE_BUNDLES"]
 
 # Scenario quadriceps line -> default-knee landmark / smith2019 muscle.
 DEFAULT_QUADRICEPS = {"rectus_femoris": "quad_RF", "vastus_medialis": "quad_VM",
@@ -340,6 +340,36 @@ def summary(model: KneeModel) -> list[str]:
     return out
 
 
+_TABLE_COLUMNS = (("L", "L [mm]"), ("A", "A [mm²]"), ("I_r", "I_r [mm⁴]"), ("I_z", "I_z [mm⁴]"),
+                  ("J", "J [mm⁴]"), ("k_theta", "Kθ [N/mm]"), ("k_r", "Kr = Kz [N/mm]"),
+                  ("tk_theta", "TKθ [N·mm/rad]"), ("tk_r", "TKr [N·mm/rad]"),
+                  ("tk_z", "TKz [N·mm/rad]"))
+
+
+def meniscus_markdown(model: KneeModel) -> str:
+    """Markdown tables of the meniscus joints: a median/min/max summary per meniscus and one
+    row per joint (what docs/meniscus_matrix_defaults.md shows)."""
+    rows = meniscus_joint_table(model)
+    head = "| " + " | ".join(h for _, h in _TABLE_COLUMNS) + " |"
+    rule = "|" + "---|" * len(_TABLE_COLUMNS)
+    out = [f"### {model.source} knee ({model.name})", ""]
+    for side, names in model.wedges.items():
+        sel = [r for r in rows if r["joint"].startswith(f"meniscus_{side}_")]
+        if not sel:
+            continue
+        out += [f"**{side}**: {len(names)} wedges, {len(sel)} joints", "",
+                "| | " + head[2:], "|---" + rule]
+        for label, fn in (("median", np.median), ("min", np.min), ("max", np.max)):
+            out.append(f"| {label} | " + " | ".join(
+                f"{fn([r[k] for r in sel]):.4g}" for k, _ in _TABLE_COLUMNS) + " |")
+        out.append("")
+    out += ["<details><summary>every joint</summary>", "", "| joint |" + head[1:], "|---" + rule]
+    for r in rows:
+        out.append(f"| {r['joint']} | " + " | ".join(f"{r[k]:.4g}" for k, _ in _TABLE_COLUMNS) + " |")
+    out += ["", "</details>", ""]
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     from . import scenario as scenario_io
 
@@ -347,8 +377,13 @@ def main(argv=None) -> int:
                                      description="Describe the knee of a scenario.")
     parser.add_argument("scenario", help="scenario YAML file")
     parser.add_argument("--notes", action="store_true", help="also print every note")
+    parser.add_argument("--meniscus-markdown", action="store_true",
+                        help="print the meniscus joint tables as markdown instead")
     args = parser.parse_args(argv)
     model = describe_knee(scenario_io.load(args.scenario))
+    if args.meniscus_markdown:
+        print(meniscus_markdown(model))
+        return 0
     for line in summary(model) + (list(model.notes) if args.notes else []):
         print(line)
     return 0

@@ -85,6 +85,7 @@ from ..errors import InputError
 from ..paths import geometry_dir
 from . import default_knee_landmarks as L
 from . import default_knee_parts as P
+from .default_knee_landmarks import Landmark
 from .default_knee_mesh import stl_bytes
 
 GENERATOR_VERSION = 1
@@ -269,27 +270,6 @@ class MeshEntry:
     unit: str
     faces: int
     sha256: str
-
-
-@dataclass(frozen=True, eq=False)
-class Landmark:
-    """A pair of points in mm, knee frame at the imaging pose; each on a body (read-only arrays).
-
-    ``kind``: ligament, tendon, horn, muscle_line or axis. For a ligament, point1 is the origin
-    and point2 the insertion; for an axis, two points on the line.
-    """
-
-    name: str
-    kind: str
-    body1: str
-    point1: np.ndarray
-    body2: str
-    point2: np.ndarray
-
-    @property
-    def length(self) -> float:
-        """Distance between the two points at the imaging pose, mm."""
-        return float(np.linalg.norm(self.point2 - self.point1))
 
 
 @dataclass(frozen=True, eq=False)

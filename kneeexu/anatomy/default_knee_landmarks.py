@@ -21,9 +21,13 @@ from . import default_knee_shapes as S
 PX, MX, MY, PZ, MZ = (1, 0, 0), (-1, 0, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)
 
 
-@dataclass(frozen=True)
-class LandmarkSpec:
-    """A named pair of points: ``kind`` is ligament, tendon, horn, muscle_line or axis."""
+@dataclass(frozen=True, eq=False)
+class Landmark:
+    """A pair of points in mm, knee frame at the imaging pose; each on a body.
+
+    ``kind``: ligament, tendon, horn, muscle_line or axis. For a ligament, point1 is the origin
+    and point2 the insertion; for an axis, two points on the line.
+    """
 
     name: str
     kind: str
@@ -31,6 +35,11 @@ class LandmarkSpec:
     point1: np.ndarray
     body2: str
     point2: np.ndarray
+
+    @property
+    def length(self) -> float:
+        """Distance between the two points at the imaging pose, mm."""
+        return float(np.linalg.norm(self.point2 - self.point1))
 
 
 def snap(fn, start, direction, max_travel: float = 60.0) -> np.ndarray:
@@ -89,7 +98,7 @@ def patella_points(sites: dict) -> dict:
 
 
 def _line(name, kind, b1, p1, b2, p2):
-    return LandmarkSpec(name, kind, b1, np.asarray(p1, float), b2, np.asarray(p2, float))
+    return Landmark(name, kind, b1, np.asarray(p1, float), b2, np.asarray(p2, float))
 
 
 def _cruciates():
@@ -235,7 +244,7 @@ def _axes():
     return out
 
 
-def landmarks(meniscus_points: dict) -> list[LandmarkSpec]:
+def landmarks(meniscus_points: dict) -> list[Landmark]:
     """All landmarks of the default knee, in a fixed order.
 
     ``meniscus_points`` maps "medial"/"lateral" to the named points returned with each meniscus

@@ -72,6 +72,9 @@ class KneeSystem:
     contacts: dict[str, TimedContact]
     hooks: list[Callable] = field(default_factory=list)
     pre_step: Any = None  # the function Exudyn calls, kept alive here
+    # Fraction (0..1) of gravity and quadriceps tone applied at time t [s].
+    load_ramp: Callable[[float], float] = None  # None: fully on
+    gravity: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def body_state(self, name: str):
         """((position [mm], rotation), (velocity [mm/s], angular velocity [rad/s])) of a body
@@ -91,18 +94,23 @@ class KneeSystem:
         in the current state, evaluated outside the timing counters."""
         spec = self.handles[pair].spec
         (pa, va), (pb, vb) = self.body_state(spec.body_a), self.body_state(spec.body_b)
-        return self.contacts[spec.contact].contact.evaluate(pa, pb, va, vb, False)
+        contact = self.contacts[spec.contact]
+        contact = contact.contact if isinstance(contact, TimedContact) else contact
+        return contact.evaluate(pa, pb, va, vb, False)
 
     def contact_seconds(self) -> tuple[float, int]:
-        """Wall time [s] spent in contact evaluations by the solver, and their number."""
-        return (sum(c.seconds for c in self.contacts.values()),
-                sum(c.calls for c in self.contacts.values()))
+        """Wall time [s] spent in contact evaluations by the solver, and their number (loads
+        coupling only: the batched coupling's evaluations are not timed here)."""
+        timed = [c for c in self.contacts.values() if isinstance(c, TimedContact)]
+        return sum(c.seconds for c in timed), sum(c.calls for c in timed)
 
-    def reset_counters(self) -> None:
-        for c in self.contacts.values():
-            c.seconds, c.calls = 0.0, 0
-
-    def update_quadriceps(self) -> None:
+    def update_loads(self, t: float) -> None:
+        """Quadriceps directions from the current patella pose; gravity and tone scaled by
+        ``load_ramp(t)``."""
+        f = 1.0 if self.load_ramp is None else float(self.load_ramp(t))
+        for h in self.handles.bodies.values():
+            if h.gravity_load is not None:
+                self.mbs.SetLoadParameter(h.gravity_load, "loadVector", f * self.gravity)
         if not self.quadriceps:
             return
         (p, r), _ = self.body_state(PATELLA)
@@ -110,7 +118,7 @@ class KneeSystem:
             at = p + r @ np.asarray(q.line.point, float)
             d = np.asarray(q.line.origin, float) - at
             self.mbs.SetLoadParameter(q.load, "loadVector",
-                                      (q.line.force / np.linalg.norm(d)) * d)
+                                      (f * q.line.force / np.linalg.norm(d)) * d)
 
 
 def _without_contacts(parts: KneeParts) -> KneeParts:
@@ -120,25 +128,31 @@ def _without_contacts(parts: KneeParts) -> KneeParts:
 def build_knee_system(knee: KneeModel, *, ligament_backend: str = "symbolic",
                       gravity: bool = True, flexion: Callable[[float], float] | None = None,
                       contacts_enabled: bool = True, quadriceps: bool = True,
-                      loads: Mapping[str, Any] | None = None) -> KneeSystem:
+                      loads: Mapping[str, Any] | None = None,
+                      contact_coupling: str = "loads",
+                      load_ramp: Callable[[float], float] | None = None) -> KneeSystem:
     """Build ``knee`` (its femur must be fixed) into a new Exudyn system and assemble it.
 
     flexion: prescribed knee flexion angle(t) [rad] (None: the tibia is free in 6 DOF).
     contacts_enabled=False leaves every contact out (benchmark split). loads: constant global
-    forces [N] at bodies' reference points, by body name (tests).
+    forces [N] at bodies' reference points, by body name (tests). load_ramp(t) in [0, 1]
+    scales gravity and the quadriceps tone (default: fully on from the start).
     """
     parts = knee.parts
     if not parts.body(FEMUR).fixed:
         raise InputError("the knee experiments need the femur fixed to ground",
                          key="parts.femur.fixed", expected=True, got=False)
-    contacts = {name: TimedContact(c) for name, c in knee.contacts.items()}
+    # The batched coupling evaluates mesh contacts in its own compiled loop, not through
+    # evaluate(): wrapping them would hide that they are mesh contacts.
+    contacts = ({name: TimedContact(c) for name, c in knee.contacts.items()}
+                if contact_coupling == "loads" else dict(knee.contacts))
     if not contacts_enabled:
         parts, contacts = _without_contacts(parts), {}
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     g = DEFAULT_GRAVITY if gravity else (0.0, 0.0, 0.0)
     handles = build(mbs, parts, contacts=contacts, ligament_backend=ligament_backend,
-                    gravity=g, assemble=False)
+                    gravity=g, assemble=False, contact_coupling=contact_coupling)
     driver = None
     if flexion is not None:
         point, direction = knee.flexion_axis
@@ -159,12 +173,14 @@ def build_knee_system(knee: KneeModel, *, ligament_backend: str = "symbolic",
     for body, force in (loads or {}).items():
         mbs.AddLoad(eii.LoadForceVector(name=f"load:{body}", markerNumber=handles[body].marker,
                                         loadVector=[float(x) for x in force], bodyFixed=False))
-    system = KneeSystem(sc, mbs, knee, handles, driver, quads, contacts)
+    system = KneeSystem(sc, mbs, knee, handles, driver, quads, contacts,
+                        gravity=np.asarray(g, float))
+    system.load_ramp = load_ramp
     assemble_system(mbs, handles)
-    system.update_quadriceps()  # the direction at the start pose
+    system.update_loads(0.0)  # directions and magnitudes at the start pose
 
     def pre_step(mbs, t):
-        system.update_quadriceps()
+        system.update_loads(t)
         for hook in system.hooks:
             hook(system, t)
         return True

@@ -126,23 +126,26 @@ def test_force_and_torque_map_like_exudyns_force_and_torque_loads():
 
 
 def _state_in_contact(batch, rng):
-    """Object coordinates with the ball 0.2 mm into the plate, both bodies slightly rotated
-    and moving (unit Euler parameters)."""
+    """Object coordinates of the start pose (the ball 0.5 mm into the plate), both bodies
+    slightly rotated (the ball's reference point is 20 mm from its centre: 0.003 rad move the
+    ball by ~0.06 mm) and moving slowly enough (≲ 1 mm/s at the contact) that the damping
+    does not clamp the force of separating points to zero (unit Euler parameters)."""
     from scipy.spatial.transform import Rotation
     q = np.zeros(batch.n)
-    q_t = rng.normal(0.0, 1.0, batch.n) * 0.5
+    q_t = rng.normal(0.0, 0.3, batch.n)
     for j, o in enumerate(batch._offset):
         if o < 0:
             continue
         ref = batch._ref[j]
-        quat = Rotation.from_rotvec(rng.normal(0.0, 0.02, 3)).as_quat()  # x, y, z, w
+        quat = Rotation.from_rotvec(rng.normal(0.0, 0.003, 3)).as_quat()  # x, y, z, w
         e_rot = np.r_[quat[3], quat[:3]]
         # Exudyn e0 first; compose the small rotation with the reference orientation.
         w1, v1 = e_rot[0], e_rot[1:]
         w2, v2 = ref[3], ref[4:7]
         e = np.r_[w1 * w2 - v1 @ v2, w1 * v2 + w2 * v1 + np.cross(v1, v2)]
         q[o + 3:o + 7] = e - ref[3:7]
-        # ė tangent to the unit sphere, as Exudyn's constraint keeps it.
+        # ė tangent to the unit sphere, as Exudyn's constraint keeps it; |ω| ~ 0.01 rad/s.
+        q_t[o + 3:o + 7] = rng.normal(0.0, 0.003, 4)
         q_t[o + 3:o + 7] -= e * (e @ q_t[o + 3:o + 7])
     return q, q_t
 
@@ -161,11 +164,11 @@ def test_analytic_jacobian_matches_finite_differences_of_the_generalized_force(s
     constraint of each node removes it)."""
     from kneeexu.tissues import elastic_foundation
     params = hertz_contact.CARTILAGE if mode == "element" else elastic_foundation.CARTILAGE
-    sphere = trimesh.creation.icosphere(subdivisions=2, radius=RADIUS)
+    sphere = trimesh.creation.icosphere(subdivisions=3, radius=RADIUS)
     pts, nrm, area, _ = vertex_points(sphere)
     ball = MeshContact(slab_sdf, pts + BALL_CENTRE, nrm, area, params, mode=mode,
                        foundation_damping=0.5 if mode != "element" else 0.0)
-    parts = _plate_and_ball(gap=-0.2)
+    parts = _plate_and_ball(gap=-0.5)
     parts = KneeParts(bodies=parts.bodies, bushings=parts.bushings,
                       contact_pairs=parts.contact_pairs + (
                           MeshContactPairSpec("floor", "c", "ground", "ball"),))
@@ -176,6 +179,7 @@ def test_analytic_jacobian_matches_finite_differences_of_the_generalized_force(s
     q, q_t = _state_in_contact(batch, np.random.default_rng(3))
     f0 = batch.generalized_force(q, q_t)
     assert np.abs(f0).max() > 10.0  # in contact
+    assert np.count_nonzero(batch.pressure(0)) >= 5
     n = batch.n
     jq = -_dense(batch.jacobian_triplets(q, q_t, 1.0, 0.0), n)
     jv = -_dense(batch.jacobian_triplets(q, q_t, 0.0, 1.0), n)
@@ -227,9 +231,19 @@ def test_numerical_fallback_jacobian_of_a_contact_without_one():
 
 def _compare(parts, make_contact, end=0.3, keys=("ball/position", "ball/rotation",
                                                    "plate/position")):
+    """Run both couplings with a tight Newton tolerance and compare the recorded channels.
+
+    The two couplings solve the same equations with different Newton Jacobians (numerical
+    load Jacobian vs analytic), so their iterates differ within the Newton tolerance, and a
+    contact (in patch mode a change of the deepest point) can amplify that over a run. For the
+    mesh ball in patch mode the largest position difference over 0.25 s was 1e-3 / 1.5e-5 /
+    7.8e-7 mm at relative tolerance 1e-6 / 1e-8 / 1e-10: it scales with the tolerance, so it
+    is convergence, not a different model. At 1e-10, 1e-6 of the motion bounds it.
+    """
     runs = {}
     for coupling in ("loads", "batched"):
-        report, h, _ = _run(parts, {"c": make_contact()}, coupling, end=end)
+        report, h, _ = _run(parts, {"c": make_contact()}, coupling, end=end,
+                            newton_rel_tol=1e-10)
         runs[coupling] = report.sensor_data
     a, b = runs["loads"], runs["batched"]
     assert set(a) == set(b)  # same channels
@@ -237,10 +251,8 @@ def _compare(parts, make_contact, end=0.3, keys=("ball/position", "ball/rotation
         assert a[key].shape == b[key].shape
         worst = np.abs(a[key][:, 1:] - b[key][:, 1:]).max()
         motion = np.abs(a[key][:, 1:] - a[key][0, 1:]).max()
-        # Both runs converge Newton to the same relative tolerance (1e-6): their difference
-        # per step is bounded by ~1e-6 of the step's update; 1e-5 of the motion leaves room
-        # for that to accumulate over the run.
-        assert worst <= 1e-5 * max(motion, 1e-3), (key, worst, motion)
+        assert motion > 0.0
+        assert worst <= 1e-6 * max(motion, 1.0), (key, worst, motion)
     return a, b
 
 
@@ -267,7 +279,9 @@ def test_real_mesh_pair_between_moving_bodies_same_trajectory_as_loads(slab_sdf)
 # --- statics ---------------------------------------------------------------------------------
 
 def test_mesh_ball_at_rest_on_the_mount_balances_every_load(slab_sdf):
-    report, h, mbs = _run(_plate_and_ball(gap=0.05), {"c": _mesh_ball(slab_sdf, "element")},
+    # 642 points: the 162-point ball touches on 2 vertices and keeps rocking on them.
+    report, h, mbs = _run(_plate_and_ball(gap=0.05),
+                          {"c": _mesh_ball(slab_sdf, "element", subdivisions=3)},
                           "batched", end=0.6)
     d = report.sensor_data
     weight = BALL_MASS * G
