@@ -108,11 +108,7 @@ def _ligaments(scenario, geometry, lines, wedges):
     lig = scenario.ligaments
     resolve = _resolver(wedges)
     specs, lengths, notes = [], {}, []
-    for name, bundle in lig.bundles.items():
-        if name not in lines:
-            raise InputError(f"knee '{geometry.source}' has no attachments for bundle '{name}'",
-                             key=f"ligaments.bundles.{name}",
-                             expected="one of " + ", ".join(SOURCE_BUNDLES))
+    for name, bundle in lig.bundles.items():  # names checked by _check_names
         line = lines[name]
         ends = []
         for att in (line.origin, line.insertion):
@@ -174,10 +170,7 @@ def _quadriceps(scenario, geometry, smith):
     q = scenario.knee.quadriceps
     lines, notes = [], []
     table = DEFAULT_QUADRICEPS if geometry.source == "default" else LENHART_QUADRICEPS
-    for i, line in enumerate(q.lines):
-        if line not in table:
-            raise InputError(f"unknown quadriceps line '{line}'", key=f"knee.quadriceps.lines[{i}]",
-                             expected="one of " + ", ".join(table))
+    for line in q.lines:  # names checked by _check_names
         if geometry.source == "default":
             lm = geometry.landmarks.get(table[line])
             if lm is None or (lm.body1, lm.body2) != ("femur", "patella"):
@@ -206,10 +199,55 @@ def _quadriceps(scenario, geometry, smith):
 # ----------------------------------------------------------------------------------- the knee
 
 
+def _check_names(scenario, geometry: KneeGeometry) -> None:
+    """Refuse unknown bundle and quadriceps names before any expensive step."""
+    for name in scenario.ligaments.bundles:
+        if name not in SOURCE_BUNDLES:
+            raise InputError(f"knee '{geometry.source}' has no attachments for bundle '{name}'",
+                             key=f"ligaments.bundles.{name}",
+                             expected="one of " + ", ".join(SOURCE_BUNDLES))
+    table = DEFAULT_QUADRICEPS if geometry.source == "default" else LENHART_QUADRICEPS
+    for i, line in enumerate(scenario.knee.quadriceps.lines):
+        if line not in table:
+            raise InputError(f"unknown quadriceps line '{line}'", key=f"knee.quadriceps.lines[{i}]",
+                             expected="one of " + ", ".join(table))
+
+
+def _reference_loads(model_parts, contacts, tibiofemoral, patellofemoral, meniscal) -> list[str]:
+    """Notes on contact already loaded at the reference pose (overlapping meshes): force [N] and
+    deepest penetration [mm] per contact group."""
+    poses = {b.name: (np.asarray(b.position), np.asarray(b.rotation)) for b in model_parts.bodies}
+    zero = (np.zeros(3), np.zeros(3))
+    groups = {}
+    to_femur = {names[0] for names in meniscal.values() if names}
+    for pair in model_parts.contact_pairs:
+        res = contacts[pair.contact].evaluate(poses[pair.body_a], poses[pair.body_b], zero, zero)
+        group = ("tibiofemoral" if pair.name in tibiofemoral else
+                 "patellofemoral" if pair.name == patellofemoral else
+                 "meniscus-femur" if pair.name in to_femur else
+                 "meniscus-tibia" if pair.body_b in meniscal else pair.name)
+        g = groups.setdefault(group, [0.0, 0.0, 0, ""])
+        force = float(np.linalg.norm(res.force_b))
+        g[0] += force
+        deepest = float(res.penetration.max(initial=0.0))
+        g[1] = max(g[1], deepest)
+        g[2] += force > 0
+        band = contacts[pair.contact].sdf.band
+        if deepest >= band - 1e-3:  # the field saturates there: the true overlap may be deeper
+            g[3] = f" (= the SDF band {band:g} mm: the overlap may be deeper)"
+    loaded = {k: v for k, v in groups.items() if v[0] > 0}
+    if not loaded:
+        return ["contact at the reference pose: none carries force (the meshes do not overlap)"]
+    return ["contact at the reference pose: meshes overlap, loads before any motion: " + "; ".join(
+        f"{k} {v[0]:.1f} N over {v[2]} contact(s), deepest {v[1]:.2f} mm{v[3]}"
+        for k, v in loaded.items())]
+
+
 def describe_knee(scenario, geometry: KneeGeometry | None = None) -> KneeModel:
     """The knee model of ``scenario`` (a validated :class:`kneeexu.scenario_schema.Scenario`) on
     ``geometry`` (default: the knee its ``geometry`` section names)."""
     geometry = geometry if geometry is not None else load_knee(scenario.geometry)
+    _check_names(scenario, geometry)
     notes = list(geometry.notes)
     femur, note = _femur(geometry)
     notes.append(note)
@@ -258,6 +296,8 @@ def describe_knee(scenario, geometry: KneeGeometry | None = None) -> KneeModel:
 
     parts = KneeParts(bodies=tuple(bodies.values()), ligaments=tuple(ligaments),
                       bushings=tuple(bushings), contact_pairs=tuple(contacts.pairs))
+    notes.extend(_reference_loads(parts, contacts.objects, contacts.tibiofemoral,
+                                  contacts.patellofemoral, contacts.meniscal))
     wedge_names = {side: tuple(w.name for w in wb) for side, wb in wedges.items()}
     return KneeModel(
         name=scenario.name, source=geometry.source, parts=parts,

@@ -245,11 +245,14 @@ def lenhart_bundle_lines(geometry: KneeGeometry, model=None) -> tuple[dict[str, 
             lines[bundle] = line
             length = float(np.linalg.norm(_global(geometry, line.insertion)
                                           - _global(geometry, line.origin)))
+            remarks = [AIML_NOTE] if bundle == "AIML" else []
+            via = [s.name for s in chosen if len(s.path.points) > 2]
+            if via:  # the source's bundles are straight lines
+                remarks.append("via points dropped (straight line): " + ", ".join(via))
             rows.append(BundleMapping(
                 bundle, line.strands, group.rule,
                 float(sum(s.linear_stiffness for s in chosen)),
-                float(np.mean([s.slack_length for s in chosen])), length,
-                AIML_NOTE if bundle == "AIML" else ""))
+                float(np.mean([s.slack_length for s in chosen])), length, "; ".join(remarks)))
         used.update(s.name for s in strands)
 
     for prefix, why in LENHART_LEFT_OUT.items():

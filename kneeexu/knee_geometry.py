@@ -204,13 +204,13 @@ def lenhart2015(*, femoral_cartilage_thickness: float = 2.0, data_dir: Path | No
     if not d.is_dir():
         raise GeometryError("real knee data folder not found", file=d,
                             expected="../shared/data/jam_healthy_knee (or $KNEEEXU_SHARED_DATA)")
-    # The knee and patellofemoral joints at Lenhart's default (all-zero knee) coordinates give
-    # the imaging pose; smith2019.osim (which sets a settled knee pose) adds the menisci, placed
-    # on the tibia by their own joints.
+    # Reference pose: smith2019.osim's joint defaults (knee 2 mm anterior, 3 mm distal, 1 deg
+    # abduction; patella as in Lenhart). Its meniscus meshes were placed for that knee pose: at
+    # Lenhart's all-zero knee they overlap the femoral cartilage by more than 3 mm (7.4 kN).
     lenhart = read_osim(d / "lenhart2015.osim")
     smith = read_osim(d / "smith2019.osim")
     poses = {"femur": Pose.identity()}
-    for model in (lenhart, smith):
+    for model in (smith, lenhart):
         for joint in model.joints.values():
             child = LENHART_BODIES.get(joint.child.body)
             if joint.parent.body == "femur_distal_r" and child and child not in poses:
@@ -250,8 +250,8 @@ def lenhart2015(*, femoral_cartilage_thickness: float = 2.0, data_dir: Path | No
         surfaces[role] = Surface(role, body, read(name), name)
     notes = (f"femoral cartilage is not in the data set: built by offsetting "
              f"lenhart2015-R-femur-subchondral-bone.stl by {thickness:g} mm along its vertex normals",
-             "reference pose: lenhart2015.osim knee and patellofemoral joint defaults; menisci "
-             "placed on the tibia by smith2019.osim's meniscus joints",
+             "reference pose: smith2019.osim knee and patellofemoral joint defaults (the pose its "
+             "meniscus meshes fit); menisci placed on the tibia by its meniscus joints",
              "source: Lenhart et al. 2015, Smith et al. 2019 (jam-resources, Apache-2.0)")
     flex = lenhart.joints["knee_r"].spatial_transform[0]
     # OpenSim's knee_flex_r drives rotation1 with slope -1 about +z: flexion is about -z.

@@ -274,6 +274,10 @@ def test_every_contact_evaluates_at_the_reference_pose(knee):
         for v in (res.force_a, res.torque_a, res.force_b, res.torque_b, res.pressure):
             assert np.all(np.isfinite(v)), pair.name
         assert np.allclose(res.force_a, -res.force_b)
+    # The model reports whether the meshes overlap before any motion (the default knee is built
+    # with a 0.1 mm tibiofemoral gap; the Lenhart menisci overlap the offset femoral cartilage).
+    note = next(n for n in m.notes if n.startswith("contact at the reference pose: "))
+    assert ("none carries force" in note) == (m.source == "default")
 
 
 def test_contact_sides_points_and_patellar_grid(knee, sections):

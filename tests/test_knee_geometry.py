@@ -27,7 +27,10 @@ def test_lenhart_surfaces_poses_and_notes(lenhart):
     assert med.vertices[:, 2].mean() < 0 < lat.vertices[:, 2].mean()  # z lateral, right knee
     assert len(med.faces) + len(lat.faces) == len(lenhart.surface("tibia_cartilage").mesh.faces)
     assert np.allclose(lenhart.reference_poses["patella"].translation, [53.0, 5.0, 4.0])
-    assert np.allclose(lenhart.reference_poses["tibia"].rotation, np.eye(3))
+    tibia = lenhart.reference_poses["tibia"]  # smith2019's knee defaults
+    assert np.allclose(tibia.translation, [2.0, -3.0, 0.0])
+    assert np.isclose(np.degrees(np.arccos(tibia.rotation[1, 1])), 1.0)
+    assert np.allclose(lenhart.reference_poses["meniscus_medial"].translation, tibia.translation)
     assert any("femoral cartilage is not in the data set" in n for n in lenhart.notes)
     with pytest.raises(GeometryError, match="no surface 'femur_bone'"):
         lenhart.surface("femur_bone")

@@ -106,10 +106,10 @@ def generalized_forces(wrench, pair_a, pair_b, offset, ref, q, n):
             t0, t1, t2 = wrench[i, c + 3], wrench[i, c + 4], wrench[i, c + 5]
             e0, e1 = ref[body, 3] + q[o + 3], ref[body, 4] + q[o + 4]
             e2, e3 = ref[body, 5] + q[o + 5], ref[body, 6] + q[o + 6]
-            f[o + 3] -= 2.0 * (-e1 * t0 - e2 * t1 - e3 * t2)
-            f[o + 4] -= 2.0 * (e0 * t0 + e3 * t1 - e2 * t2)
-            f[o + 5] -= 2.0 * (-e3 * t0 + e0 * t1 + e1 * t2)
-            f[o + 6] -= 2.0 * (e2 * t0 - e1 * t1 + e0 * t2)
+            f[o + 3] += 2.0 * (-e1 * t0 - e2 * t1 - e3 * t2)
+            f[o + 4] += 2.0 * (e0 * t0 + e3 * t1 - e2 * t2)
+            f[o + 5] += 2.0 * (-e3 * t0 + e0 * t1 + e1 * t2)
+            f[o + 6] += 2.0 * (e2 * t0 - e1 * t1 + e0 * t2)
     return f
 
 

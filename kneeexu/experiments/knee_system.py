@@ -75,6 +75,17 @@ class KneeSystem:
     # Fraction (0..1) of gravity and quadriceps tone applied at time t [s].
     load_ramp: Callable[[float], float] = None  # None: fully on
     gravity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    settle_dampers: list = field(default_factory=list)
+
+    def release_settle_damping(self) -> None:
+        """Switch the settling dampers off (their damping acts on absolute velocity, so they
+        must not act while the knee is being flexed)."""
+        for obj in self.settle_dampers:
+            self.mbs.SetObjectParameter(obj, "activeConnector", False)
+
+    def restore_settle_damping(self) -> None:
+        for obj in self.settle_dampers:
+            self.mbs.SetObjectParameter(obj, "activeConnector", True)
 
     def body_state(self, name: str):
         """((position [mm], rotation), (velocity [mm/s], angular velocity [rad/s])) of a body
@@ -130,13 +141,16 @@ def build_knee_system(knee: KneeModel, *, ligament_backend: str = "symbolic",
                       contacts_enabled: bool = True, quadriceps: bool = True,
                       loads: Mapping[str, Any] | None = None,
                       contact_coupling: str = "loads",
-                      load_ramp: Callable[[float], float] | None = None) -> KneeSystem:
+                      load_ramp: Callable[[float], float] | None = None,
+                      settle_damping: float = 0.0) -> KneeSystem:
     """Build ``knee`` (its femur must be fixed) into a new Exudyn system and assemble it.
 
     flexion: prescribed knee flexion angle(t) [rad] (None: the tibia is free in 6 DOF).
     contacts_enabled=False leaves every contact out (benchmark split). loads: constant global
     forces [N] at bodies' reference points, by body name (tests). load_ramp(t) in [0, 1]
     scales gravity and the quadriceps tone (default: fully on from the start).
+    settle_damping [N·s/mm]: a translational damper to ground on every moving body (zero
+    stiffness), for settling; :meth:`KneeSystem.release_settle_damping` removes it.
     """
     parts = knee.parts
     if not parts.body(FEMUR).fixed:
@@ -173,8 +187,20 @@ def build_knee_system(knee: KneeModel, *, ligament_backend: str = "symbolic",
     for body, force in (loads or {}).items():
         mbs.AddLoad(eii.LoadForceVector(name=f"load:{body}", markerNumber=handles[body].marker,
                                         loadVector=[float(x) for x in force], bodyFixed=False))
+    dampers = []
+    if settle_damping > 0:
+        ground = mbs.AddObject(eii.ObjectGround(name="settle_ground"))
+        for h in handles.bodies.values():
+            if h.fixed:
+                continue
+            mg = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ground,
+                                                      localPosition=list(h.reference_position)))
+            dampers.append(mbs.AddObject(eii.ObjectConnectorCartesianSpringDamper(
+                name=f"settle_damper:{h.name}", markerNumbers=[mg, h.marker],
+                stiffness=[0.0, 0.0, 0.0], damping=[settle_damping] * 3,
+                visualization=eii.VObjectConnectorCartesianSpringDamper(show=False))))
     system = KneeSystem(sc, mbs, knee, handles, driver, quads, contacts,
-                        gravity=np.asarray(g, float))
+                        gravity=np.asarray(g, float), settle_dampers=dampers)
     system.load_ramp = load_ramp
     assemble_system(mbs, handles)
     system.update_loads(0.0)  # directions and magnitudes at the start pose

@@ -43,6 +43,45 @@ def flexion_profile(settle_time: float, cycle_time: float,
     return angle
 
 
+# Settling aids, active only before the flexion starts (a numerical device to reach the static
+# start state, as the source's 10 s bushing equilibrium before its laxity runs):
+# - gravity and quadriceps tone ramp in (smoothstep) over the first half of settle_time: the
+#   18 g patella starts clear of the trochlea and a 30 N step would throw it at the femur;
+# - a translational damper to ground on every moving body. 1 N·s/mm keeps the patella's
+#   free approach under the full tone below 30 mm/s, so its 100 Hertz elements (each with
+#   up to 5 N·s/mm damping) are met gently; it is switched off at settle_time, when the knee
+#   is at rest, because it acts on absolute velocity and would resist the flexion.
+SETTLE_DAMPING = 1.0  # N·s/mm
+
+
+def load_ramp(settle_time: float) -> Callable[[float], float] | None:
+    """Fraction of gravity and quadriceps tone at t: smoothstep over settle_time / 2."""
+    if settle_time <= 0:
+        return None
+    span = 0.5 * settle_time
+
+    def ramp(t: float) -> float:
+        s = min(max(t / span, 0.0), 1.0)
+        return s * s * (3.0 - 2.0 * s)
+    return ramp
+
+
+class SettleReleaseHook:
+    """Switches the settling dampers off from settle_time on (back on if a retry restarts
+    the run before it)."""
+
+    def __init__(self, settle_time: float):
+        self.settle_time, self.released = settle_time, False
+
+    def __call__(self, system: KneeSystem, t: float) -> None:
+        due = t + 1e-12 >= self.settle_time
+        if due and not self.released:
+            system.release_settle_damping()
+        elif not due and self.released:
+            system.restore_settle_damping()
+        self.released = due
+
+
 class ProgressHook:
     """Prints simulated time and wall time each time another ~10 % of the run is done."""
 
@@ -56,9 +95,9 @@ class ProgressHook:
         self.last_t = -1.0
 
     def __call__(self, system: KneeSystem, t: float) -> None:
-        if t < self.last_t:  # run_dynamic restarted the run with a smaller step
+        if t == 0.0 and self.last_t > 0.0:  # run_dynamic restarted with a smaller step
             self.reset()
-            self.progress(f"  restarting at t = {t:.3f} s with a smaller step")
+            self.progress("  restarting from t = 0 with a smaller step")
         self.last_t = t
         done = t / self.end_time
         if done + 1e-9 >= self.next:
@@ -114,12 +153,15 @@ class FlexionRun:
 def run(knee: KneeModel, scenario, *, progress=print, run_dir: Path | None = None,
         end_time: float | None = None, ligament_backend: str | None = None,
         contacts_enabled: bool = True, gravity: bool | None = None, loads=None,
-        quadriceps: bool = True) -> FlexionRun:
+        quadriceps: bool = True, contact_coupling: str = "batched",
+        settle_damping: float = SETTLE_DAMPING) -> FlexionRun:
     """Simulate ``scenario``'s passive flexion on ``knee``.
 
     end_time [s] cuts the run short (default settle_time + cycle_time); ligament_backend and
-    gravity default to the scenario's. On failure after the retries, writes the data so far,
-    the last converged state and the message into ``run_dir`` (if given) and re-raises.
+    gravity default to the scenario's. contact_coupling: the builder's ("batched": one
+    compiled object with analytic Jacobian; "loads": user-function loads, timed per contact).
+    On failure after the retries, writes the data so far, the last converged state and the
+    message into ``run_dir`` (if given) and re-raises.
     """
     exp, sol = scenario.experiment, scenario.solver
     angle = flexion_profile(exp.settle_time, exp.cycle_time, exp.max_flexion)
@@ -127,9 +169,12 @@ def run(knee: KneeModel, scenario, *, progress=print, run_dir: Path | None = Non
     system = build_knee_system(
         knee, ligament_backend=ligament_backend or sol.ligament_backend,
         gravity=exp.gravity if gravity is None else gravity, flexion=angle,
-        contacts_enabled=contacts_enabled, quadriceps=quadriceps, loads=loads)
+        contacts_enabled=contacts_enabled, quadriceps=quadriceps, loads=loads,
+        contact_coupling=contact_coupling, load_ramp=load_ramp(exp.settle_time),
+        settle_damping=settle_damping if exp.settle_time > 0 else 0.0)
     pf = knee.patellofemoral_contact if contacts_enabled else None
     pressure = PressureHook(_pf_pair(system, pf), sol.record_period) if pf else None
+    system.hooks.append(SettleReleaseHook(exp.settle_time))
     system.hooks.append(ProgressHook(t_end, progress))
     if pressure:
         system.hooks.append(pressure)
