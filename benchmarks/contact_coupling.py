@@ -12,7 +12,14 @@ Couplings (same process, runs interleaved, medians of ``--runs``, default 3):
   batched            one ObjectGenericODE2 over all bodies, all pairs in one compiled call,
                      analytic Jacobian;
   batched_numerical  the same object with Exudyn's numerical object Jacobian.
-Ratios are loads / batched. Compile time is excluded (one warm-up run per coupling first).
+Ratios are loads / this row. Compile time is excluded (one warm-up run per coupling first).
+``max |Δy|``: the largest difference of a body's final height from the loads run [mm].
+
+A second table (``--newton-n``, default 100; 0 skips it) repeats the batched coupling with two
+other Newton settings — Exudyn's modified Newton keeps a Jacobian over many steps, so with a
+cheap analytic contact Jacobian fewer iterations may pay: ``jac/step`` updates the Jacobian
+every step (``modifiedNewtonJacUpdatePerStep``), ``maxmod3`` allows 3 modified iterations
+before a Jacobian update instead of 8 (``maxModifiedNewtonIterations``).
 
 Run: ``python benchmarks/contact_coupling.py [--n 1 10 100] [--runs 3] [--end 0.2]``.
 """
@@ -86,13 +93,20 @@ def model(n: int, seed: int = 7):
     return KneeParts(bodies=tuple(bodies), contact_pairs=tuple(pairs)), {"wedge": contact}
 
 
-def run_once(n: int, coupling: str, end_time: float):
+NEWTON_VARIANTS = {"jac/step": {"modifiedNewtonJacUpdatePerStep": True},
+                   "maxmod3": {"maxModifiedNewtonIterations": 3}}
+
+
+def run_once(n: int, coupling: str, end_time: float, newton: dict | None = None):
     parts, contacts = model(n)
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     h = build(mbs, parts, contacts=contacts, sensors=False, contact_coupling=coupling)
+    settings = solver_settings(end_time, STEP)
+    for key, value in (newton or {}).items():
+        setattr(settings.timeIntegration.newton, key, value)
     t0 = time.perf_counter()
-    report = run_dynamic(mbs, solver_settings(end_time, STEP), h, max_halvings=0)
+    report = run_dynamic(mbs, settings, h, max_halvings=0)
     wall = time.perf_counter() - t0
     steps = report.steps_taken
     y = np.array([mbs.GetNodeOutput(h[b.name].node, exu.OutputVariableType.Position)[1]
@@ -105,6 +119,8 @@ def main():
     ap.add_argument("--n", type=int, nargs="+", default=[1, 10, 100])
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--end", type=float, default=0.2, help="simulated time [s]")
+    ap.add_argument("--newton-n", type=int, default=100,
+                    help="N for the Newton-settings table (0: skip it)")
     args = ap.parse_args()
     for c in COUPLINGS:  # compile the kernels (numba cache) outside the timings
         run_once(1, c, 0.01)
@@ -123,6 +139,24 @@ def main():
             dy = float(np.abs(res[c][0][3] - y_loads).max())
             print(f"{n:>4} {c:<18}{med[c]:>10.0f}{it:>16.2f}{jac:>11.0f}"
                   f"{med['loads'] / med[c]:>12.2f}{dy:>13.2e}")
+    if args.newton_n > 0:
+        n = args.newton_n
+        rows = {"default": None, **NEWTON_VARIANTS}
+        res = {k: [] for k in rows}
+        for _ in range(args.runs):
+            for k, v in rows.items():
+                res[k].append(run_once(n, "batched", args.end, v))
+        base = statistics.median(r[0] for r in res["default"])
+        title = f"batched, N = {n}, Newton settings"
+        print(f"\n{title:<35}{'µs/step':>10}{'Newton it/step':>16}"
+              f"{'Jacobians':>11}{'default/this':>14}{'max |Δy| mm':>13}")
+        for k in rows:
+            us = statistics.median(r[0] for r in res[k])
+            it = statistics.median(r[1] for r in res[k])
+            jac = statistics.median(r[2] for r in res[k])
+            dy = float(np.abs(res[k][0][3] - res["default"][0][3]).max())
+            print(f"{'':>4} {k:<30}{us:>10.0f}{it:>16.2f}{jac:>11.0f}{base / us:>14.2f}"
+                  f"{dy:>13.2e}")
 
 
 if __name__ == "__main__":

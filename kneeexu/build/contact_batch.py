@@ -199,35 +199,34 @@ class ContactBatch:
         return self.object
 
     def _pack_mesh(self, contacts, pa, pb):
+        """The arguments of :func:`contact_batch_kernel.evaluate_mesh_pairs` after the
+        states, from each contact's public ``kernel_args`` (the kernel's positional arguments:
+        grid values, origin, 1/h, band, points, normals, areas, labels, n_regions, 4 poses,
+        4 velocities, mode, k, n, B_max, d_max, K per point, c_ef, want_jac)."""
+        zero, eye = np.zeros(3), np.eye(3)
+        args = [c.kernel_args((zero, eye), (zero, eye), (zero, zero), (zero, zero))
+                for c in contacts]
         grids = typed.List()
-        for c in contacts:
-            grids.append(c._grid[0])
-        if not contacts:  # numba cannot type an empty list: one dummy grid, never indexed
+        for a in args:
+            grids.append(a[0])
+        if not args:  # numba cannot type an empty list: one dummy grid, never indexed
             grids.append(np.zeros((2, 2, 2), dtype=np.float32))
-        counts = [len(c.points) for c in contacts]
-        offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-        law = [c._law for c in contacts]
-
-        def cat(arrays, shape, dtype=np.float64):
-            return (np.ascontiguousarray(np.concatenate(arrays), dtype=dtype) if arrays
-                    else np.zeros(shape, dtype=dtype))
-
+        offsets = np.concatenate([[0], np.cumsum([len(a[4]) for a in args])]).astype(np.int64)
         self._point_offsets = offsets
         self._pressure = np.zeros(int(offsets[-1]))
-        return (pa, pb, grids,
-                cat([c._grid[1][None] for c in contacts], (0, 3)),
-                np.array([c._grid[2] for c in contacts], dtype=np.float64),
-                np.array([c._grid[3] for c in contacts], dtype=np.float64),
-                offsets,
-                cat([c.points for c in contacts], (0, 3)),
-                cat([c.normals for c in contacts], (0, 3)),
-                cat([c.areas for c in contacts], (0,)),
-                cat([c.labels for c in contacts], (0,), np.int64),
-                np.array([c.n_regions for c in contacts], dtype=np.int64),
-                np.array([lw[0] for lw in law], dtype=np.int64),
-                *(np.array([lw[j] for lw in law], dtype=np.float64) for j in (1, 2, 3, 4)),
-                cat([lw[5] for lw in law], (0,)),
-                np.array([lw[6] for lw in law], dtype=np.float64))
+
+        def cat(j, width, dtype=np.float64):
+            if not args:
+                return np.zeros((0,) + width, dtype=dtype)
+            return np.ascontiguousarray(np.concatenate([a[j] for a in args]), dtype=dtype)
+
+        def each(j, dtype=np.float64):
+            return np.array([a[j] for a in args], dtype=dtype)
+
+        origins = np.ascontiguousarray(np.array([a[1] for a in args]).reshape(-1, 3))
+        return (pa, pb, grids, origins, each(2), each(3), offsets, cat(4, (3,)), cat(5, (3,)),
+                cat(6, ()), cat(7, (), np.int64), each(8, np.int64), each(17, np.int64),
+                each(18), each(19), each(20), each(21), cat(22, ()), each(23))
 
     def add_sensors(self, mbs, handles_by_pair: dict[str, ContactHandle]) -> None:
         """One SensorUserFunction with every pair's wrench (12 values per pair); each pair's
@@ -271,8 +270,10 @@ class ContactBatch:
         for i in self._other:
             _, contact, _, _ = self.pairs[i]
             a, b = self._pair_a[i], self._pair_b[i]
-            args = (self._pos[a], self._rot[a], self._pos[b], self._rot[b],
-                    self._vel[a], self._omega[a], self._vel[b], self._omega[b])
+            # Copies: the state arrays are overwritten by the next evaluation.
+            args = tuple(x.copy() for x in (self._pos[a], self._rot[a], self._pos[b],
+                                            self._rot[b], self._vel[a], self._omega[a],
+                                            self._vel[b], self._omega[b]))
             wrench[i], r = _wrench(contact, *args, want_jac)
             if want_jac:
                 if getattr(r, "jacobian", None) is not None and \
@@ -305,11 +306,13 @@ class ContactBatch:
 
     # -- Exudyn callbacks ----------------------------------------------------------------------
     def _force_function(self, mbs, t, item, q, q_t):
+        # Exudyn passes lists: convert once (≈15 µs each for 700 coordinates).
+        q = np.array(q, dtype=np.float64)
+        q_t = np.array(q_t, dtype=np.float64)
         f = self.generalized_force(q, q_t)
         self.evaluations += 1
         self.last_time = t
-        self._last_key = (np.asarray(q, dtype=np.float64).tobytes(),
-                          np.asarray(q_t, dtype=np.float64).tobytes())
+        self._last_key = (q.tobytes(), q_t.tobytes())
         return f
 
     def _jacobian_function(self, mbs, t, item, q, q_t, fq, fv):

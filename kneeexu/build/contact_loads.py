@@ -18,7 +18,8 @@ state at a time, first ODE2 coordinates, then (for 2) ODE2 velocities. Without
 coupling to the other body is missing; with it, the listed coordinates are. Exudyn has no hook
 for a user-supplied load Jacobian, so a contact object's analytic Jacobian cannot be used here
 (``want_jacobian`` is False); it would need an ``ObjectGenericODE2`` with
-``jacobianUserFunction`` instead.
+``jacobianUserFunction`` instead — :mod:`kneeexu.build.contact_batch` does that for all pairs
+at once (``build(..., contact_coupling="batched")``).
 
 Every load user function of a pair therefore sees the same few dozen states per Jacobian
 (1 + 2·14 for two Euler-parameter bodies). The coupling caches results keyed by

@@ -88,8 +88,12 @@ def force_balance(system, data, body: str, loads=None) -> dict[str, np.ndarray]:
     In a static state they add up to zero (the flexion driver applies a moment only)."""
     handles, knee = system.handles, system.knee
     n = min(len(v) for v in data.values() if len(v))
-    g = np.asarray(system.mbs.GetLoadParameter(handles[body].gravity_load, "loadVector"),
-                   float) if handles[body].gravity_load is not None else np.zeros(3)
+    # The gravity load is mass-proportional: its load vector is the acceleration [mm/s²]
+    # (as last set by the load ramp; fully on after the settle phase).
+    h = handles[body]
+    g = (knee.parts.body(body).mass * np.asarray(
+        system.mbs.GetLoadParameter(h.gravity_load, "loadVector"), float)
+        if h.gravity_load is not None else np.zeros(3))
     out = {"gravity": np.broadcast_to(g, (n, 3)).copy(),
            "applied": np.broadcast_to(np.asarray((loads or {}).get(body, np.zeros(3)), float),
                                       (n, 3)).copy(),

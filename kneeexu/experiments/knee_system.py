@@ -61,7 +61,8 @@ class QuadricepsLoad:
 
 @dataclass
 class KneeSystem:
-    """The built system. ``hooks`` are called as ``hook(system, t)`` before every step."""
+    """The built system. ``hooks`` are called as ``hook(system, t)`` before every step, t
+    being the END time of that step (Exudyn's pre-step convention; the state is at its start)."""
 
     sc: Any
     mbs: Any
@@ -77,34 +78,32 @@ class KneeSystem:
     gravity: np.ndarray = field(default_factory=lambda: np.zeros(3))
     settle_dampers: list = field(default_factory=list)
 
-    def release_settle_damping(self) -> None:
-        """Switch the settling dampers off (their damping acts on absolute velocity, so they
-        must not act while the knee is being flexed)."""
+    def set_settle_damping(self, damping: float) -> None:
+        """Set the settling dampers' coefficient [N·s/mm]; 0 switches them off (they act on
+        absolute velocity, so they must be off while the knee is being flexed)."""
         for obj in self.settle_dampers:
-            self.mbs.SetObjectParameter(obj, "activeConnector", False)
+            self.mbs.SetObjectParameter(obj, "damping", [float(damping)] * 3)
+            self.mbs.SetObjectParameter(obj, "activeConnector", bool(damping > 0))
 
-    def restore_settle_damping(self) -> None:
-        for obj in self.settle_dampers:
-            self.mbs.SetObjectParameter(obj, "activeConnector", True)
-
-    def body_state(self, name: str):
+    def body_state(self, name: str, configuration=exu.ConfigurationType.Current):
         """((position [mm], rotation), (velocity [mm/s], angular velocity [rad/s])) of a body
-        in the current configuration, all global."""
+        in ``configuration`` (default: the current one), all global."""
         h = self.handles[name]
         if h.fixed:
             return ((np.asarray(h.reference_position, float),
                      np.asarray(h.reference_rotation, float)), (np.zeros(3), np.zeros(3)))
         out = self.mbs.GetNodeOutput
-        return ((np.asarray(out(h.node, OVT.Position)),
-                 np.asarray(out(h.node, OVT.RotationMatrix)).reshape(3, 3)),
-                (np.asarray(out(h.node, OVT.Velocity)),
-                 np.asarray(out(h.node, OVT.AngularVelocity))))
+        return ((np.asarray(out(h.node, OVT.Position, configuration)),
+                 np.asarray(out(h.node, OVT.RotationMatrix, configuration)).reshape(3, 3)),
+                (np.asarray(out(h.node, OVT.Velocity, configuration)),
+                 np.asarray(out(h.node, OVT.AngularVelocity, configuration))))
 
-    def contact_result(self, pair: str):
+    def contact_result(self, pair: str, configuration=exu.ConfigurationType.Current):
         """The full contact result (per point pressure and forces) of contact pair ``pair``
-        in the current state, evaluated outside the timing counters."""
+        in ``configuration``, evaluated outside the timing counters."""
         spec = self.handles[pair].spec
-        (pa, va), (pb, vb) = self.body_state(spec.body_a), self.body_state(spec.body_b)
+        (pa, va) = self.body_state(spec.body_a, configuration)
+        (pb, vb) = self.body_state(spec.body_b, configuration)
         contact = self.contacts[spec.contact]
         contact = contact.contact if isinstance(contact, TimedContact) else contact
         return contact.evaluate(pa, pb, va, vb, False)
@@ -150,7 +149,7 @@ def build_knee_system(knee: KneeModel, *, ligament_backend: str = "symbolic",
     forces [N] at bodies' reference points, by body name (tests). load_ramp(t) in [0, 1]
     scales gravity and the quadriceps tone (default: fully on from the start).
     settle_damping [N·s/mm]: a translational damper to ground on every moving body (zero
-    stiffness), for settling; :meth:`KneeSystem.release_settle_damping` removes it.
+    stiffness), for settling; :meth:`KneeSystem.set_settle_damping` changes or removes it.
     """
     parts = knee.parts
     if not parts.body(FEMUR).fixed:

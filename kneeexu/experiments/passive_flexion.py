@@ -47,11 +47,17 @@ def flexion_profile(settle_time: float, cycle_time: float,
 # start state, as the source's 10 s bushing equilibrium before its laxity runs):
 # - gravity and quadriceps tone ramp in (smoothstep) over the first half of settle_time: the
 #   18 g patella starts clear of the trochlea and a 30 N step would throw it at the femur;
-# - a translational damper to ground on every moving body. 1 N·s/mm keeps the patella's
-#   free approach under the full tone below 30 mm/s, so its 100 Hertz elements (each with
-#   up to 5 N·s/mm damping) are met gently; it is switched off at settle_time, when the knee
-#   is at rest, because it acts on absolute velocity and would resist the flexion.
+# - a translational damper to ground on every moving body, SETTLE_DAMPING during the first
+#   half, then faded out (smoothstep) to zero at settle_time. 1 N·s/mm keeps the patella's
+#   free approach under the full tone below ~30 mm/s, so its 100 Hertz elements (each with up
+#   to 5 N·s/mm damping) are met gently. Fading rather than switching it off avoids a kick:
+#   it acts on absolute velocity and must be gone before the flexion starts.
 SETTLE_DAMPING = 1.0  # N·s/mm
+
+
+def _smoothstep(x: float) -> float:
+    s = min(max(x, 0.0), 1.0)
+    return s * s * (3.0 - 2.0 * s)
 
 
 def load_ramp(settle_time: float) -> Callable[[float], float] | None:
@@ -59,27 +65,37 @@ def load_ramp(settle_time: float) -> Callable[[float], float] | None:
     if settle_time <= 0:
         return None
     span = 0.5 * settle_time
-
-    def ramp(t: float) -> float:
-        s = min(max(t / span, 0.0), 1.0)
-        return s * s * (3.0 - 2.0 * s)
-    return ramp
+    return lambda t: _smoothstep(t / span)
 
 
-class SettleReleaseHook:
-    """Switches the settling dampers off from settle_time on (back on if a retry restarts
-    the run before it)."""
+def settle_damping_at(t: float, settle_time: float, damping: float) -> float:
+    """The settling dampers' coefficient [N·s/mm] at t: full, then faded out over the second
+    half of settle_time; zero from settle_time on."""
+    if settle_time <= 0:
+        return 0.0
+    half = 0.5 * settle_time
+    return damping * (1.0 - _smoothstep((t - half) / half))
 
-    def __init__(self, settle_time: float):
-        self.settle_time, self.released = settle_time, False
+
+class SettleDampingHook:
+    """Sets the settling dampers for the coming step (t = its end time; back on if a retry
+    restarts the run)."""
+
+    def __init__(self, settle_time: float, damping: float):
+        self.settle_time, self.damping, self.current = settle_time, damping, None
 
     def __call__(self, system: KneeSystem, t: float) -> None:
-        due = t + 1e-12 >= self.settle_time
-        if due and not self.released:
-            system.release_settle_damping()
-        elif not due and self.released:
-            system.restore_settle_damping()
-        self.released = due
+        c = settle_damping_at(t, self.settle_time, self.damping)
+        if c != self.current:
+            system.set_settle_damping(c)
+            self.current = c
+
+
+def start_of_step(system: KneeSystem) -> float:
+    """Time [s] of the state a pre-step function sees. Exudyn 1.13 passes the pre-step
+    function the END time of the coming step while the coordinates are still those at its
+    start (measured with a drifting mass point)."""
+    return float(system.mbs.systemData.GetTime(exu.ConfigurationType.StartOfStep))
 
 
 class ProgressHook:
@@ -95,10 +111,11 @@ class ProgressHook:
         self.last_t = -1.0
 
     def __call__(self, system: KneeSystem, t: float) -> None:
-        if t == 0.0 and self.last_t > 0.0:  # run_dynamic restarted with a smaller step
+        start = start_of_step(system)
+        if start == 0.0 and self.last_t > 0.0:  # run_dynamic restarted with a smaller step
             self.reset()
             self.progress("  restarting from t = 0 with a smaller step")
-        self.last_t = t
+        self.last_t = start
         done = t / self.end_time
         if done + 1e-9 >= self.next:
             self.progress(f"  t = {t:.3f} s of {self.end_time:.3f} s ({100 * done:3.0f} %), "
@@ -126,8 +143,9 @@ class PressureHook:
         self.element_force.append(np.array(res.point_force, float))
 
     def __call__(self, system: KneeSystem, t: float) -> None:
-        if self.times and t < self.times[-1]:
-            self.reset()
+        t = start_of_step(system)  # the state Exudyn holds before solving the step
+        if self.times and t < self.times[-1] - 1e-12:
+            self.reset()  # a retry restarted the run
         if t + 1e-9 >= self.next:
             self.record(system, t)
             self.next = (round(t / self.period) + 1) * self.period
@@ -140,7 +158,7 @@ class FlexionRun:
     (T, N), element forces [N] (T, N, 3), global)."""
 
     system: KneeSystem
-    report: RunReport
+    report: RunReport | None  # None for the partial run of a failure
     data: dict
     angle: Callable[[float], float]
     pressure: tuple | None
@@ -154,12 +172,13 @@ def run(knee: KneeModel, scenario, *, progress=print, run_dir: Path | None = Non
         end_time: float | None = None, ligament_backend: str | None = None,
         contacts_enabled: bool = True, gravity: bool | None = None, loads=None,
         quadriceps: bool = True, contact_coupling: str = "batched",
-        settle_damping: float = SETTLE_DAMPING) -> FlexionRun:
+        settle_damping: float = SETTLE_DAMPING, hooks=()) -> FlexionRun:
     """Simulate ``scenario``'s passive flexion on ``knee``.
 
     end_time [s] cuts the run short (default settle_time + cycle_time); ligament_backend and
     gravity default to the scenario's. contact_coupling: the builder's ("batched": one
     compiled object with analytic Jacobian; "loads": user-function loads, timed per contact).
+    hooks: extra ``hook(system, t)`` called before every step (t = the step's end time).
     On failure after the retries, writes the data so far, the last converged state and the
     message into ``run_dir`` (if given) and re-raises.
     """
@@ -174,10 +193,12 @@ def run(knee: KneeModel, scenario, *, progress=print, run_dir: Path | None = Non
         settle_damping=settle_damping if exp.settle_time > 0 else 0.0)
     pf = knee.patellofemoral_contact if contacts_enabled else None
     pressure = PressureHook(_pf_pair(system, pf), sol.record_period) if pf else None
-    system.hooks.append(SettleReleaseHook(exp.settle_time))
+    if system.settle_dampers:
+        system.hooks.append(SettleDampingHook(exp.settle_time, settle_damping))
     system.hooks.append(ProgressHook(t_end, progress))
     if pressure:
         system.hooks.append(pressure)
+    system.hooks.extend(hooks)
     settings = solver_settings(t_end, sol.step, spectral_radius=sol.spectral_radius,
                                newton_rel_tol=sol.newton_rel_tol,
                                newton_abs_tol=sol.newton_abs_tol,
@@ -190,27 +211,36 @@ def run(knee: KneeModel, scenario, *, progress=print, run_dir: Path | None = Non
         report = run_dynamic(system.mbs, settings, system.handles,
                              max_halvings=sol.max_step_halvings)
     except SimulationFailed as exc:
-        if run_dir is not None:
-            write_failure(Path(run_dir), system, exc)
-            raise SimulationFailed(f"{exc}; data so far and the last converged state are in "
-                                   f"{run_dir}", time_reached=exc.time_reached,
-                                   attempts=exc.attempts, culprit=exc.culprit,
-                                   sensor_data=exc.sensor_data) from exc
-        raise
+        if run_dir is None:
+            raise
+        partial = FlexionRun(system, None, exc.sensor_data, angle,
+                             _pressure_arrays(system, pressure, None), exp.settle_time,
+                             t_end, time.perf_counter() - started,
+                             tuple(exp.pressure_map_angles))
+        diagnosis = contact_diagnosis(system)
+        write_failure(Path(run_dir), partial, exc, diagnosis)
+        raise SimulationFailed(f"{exc}; {diagnosis}; data so far and the last converged "
+                               f"state are in {run_dir}", time_reached=exc.time_reached,
+                               attempts=exc.attempts, culprit=exc.culprit,
+                               sensor_data=exc.sensor_data) from exc
     wall = time.perf_counter() - started
-    if pressure:
-        # The pre-step hook saw every step's start; add the final converged state.
-        if not pressure.times or pressure.times[-1] < t_end - 1e-9:
-            pressure.record(system, t_end)
-        arrays = (np.asarray(pressure.times), np.asarray(pressure.pressure),
-                  np.asarray(pressure.element_force))
-    else:
-        arrays = None
     progress(f"  done: {report.steps_taken} steps in {wall:.1f} s wall "
              f"({1e3 * wall / max(report.steps_taken, 1):.2f} ms/step, "
              f"{report.newton_iterations / max(report.steps_taken, 1):.2f} Newton it/step)")
-    return FlexionRun(system, report, report.sensor_data, angle, arrays, exp.settle_time,
-                      t_end, wall, tuple(exp.pressure_map_angles))
+    return FlexionRun(system, report, report.sensor_data, angle,
+                      _pressure_arrays(system, pressure, t_end), exp.settle_time, t_end, wall,
+                      tuple(exp.pressure_map_angles))
+
+
+def _pressure_arrays(system, hook: PressureHook | None, t_end: float | None):
+    """(times, pressure, element forces) recorded by ``hook``; with ``t_end`` the final
+    converged state is added (the pre-step hook only sees the start of each step)."""
+    if hook is None:
+        return None
+    if t_end is not None and (not hook.times or hook.times[-1] < t_end - 1e-9):
+        hook.record(system, t_end)
+    return (np.asarray(hook.times, float), np.asarray(hook.pressure, float),
+            np.asarray(hook.element_force, float))
 
 
 def _pf_pair(system: KneeSystem, contact_name: str) -> str:
@@ -221,21 +251,42 @@ def _pf_pair(system: KneeSystem, contact_name: str) -> str:
     raise KeyError(f"no contact pair uses the patellofemoral contact '{contact_name}'")
 
 
-def write_failure(run_dir: Path, system: KneeSystem, exc: SimulationFailed) -> None:
-    """failure.txt (message, attempts), last_good_state.npz (the last converged state:
-    time, ODE2 coordinates and velocities, every moving body's pose) and the recorded
-    sensor data so far (sensors_so_far.npz, internal units as named)."""
+def contact_diagnosis(system: KneeSystem, top: int = 3) -> str:
+    """Every contact pair evaluated afresh at the last converged state and at the state the
+    solver gave up in: which return non-finite forces, and which carry the largest."""
+    rows, bad = [], []
+    for name in system.handles.contacts:
+        forces = []
+        for conf in (exu.ConfigurationType.StartOfStep, exu.ConfigurationType.Current):
+            try:
+                f = float(np.linalg.norm(system.contact_result(name, conf).force_b))
+            except (ValueError, FloatingPointError, exu.ExudynError):
+                f = float("nan")
+            forces.append(f)
+        if not all(math.isfinite(f) for f in forces):
+            bad.append(name)
+        rows.append((name, *forces))
+    finite = sorted((r for r in rows if math.isfinite(r[2])), key=lambda r: -r[2])[:top]
+    largest = ", ".join(f"{n} {f1:.4g} N (last converged {f0:.4g} N)" for n, f0, f1 in finite)
+    return (f"contacts re-evaluated: non-finite force in {', '.join(bad) or 'none'}; "
+            f"largest at the failed state: {largest or 'none'}")
+
+
+def write_failure(run_dir: Path, run: FlexionRun, exc: SimulationFailed,
+                  diagnosis: str = "") -> None:
+    """Into ``run_dir``: failure.txt (message, attempts), last_good_state.npz (the last
+    converged state: its time, ODE2 coordinates and velocities, every moving body's pose) and
+    the outputs of the data recorded so far (as a finished run writes them, without plots)."""
+    from .flexion_outputs import collect, write_outputs
+
     run_dir.mkdir(parents=True, exist_ok=True)
+    system = run.system
     mbs = system.mbs
     start = exu.ConfigurationType.StartOfStep
-    lines = [str(exc), "", "attempts (step [s], time reached [s], solver message):"]
+    lines = [str(exc), diagnosis, "", "attempts (step [s], time reached [s], solver message):"]
     lines += [f"  {s:.6g}  {t:.6g}  {m}" for s, t, m in exc.attempts]
     (run_dir / "failure.txt").write_text("\n".join(lines) + "\n")
-    try:
-        t_good = float(mbs.systemData.GetTime(start))
-    except (TypeError, exu.ExudynError):
-        t_good = float("nan")
-    arrays = {"time": ("s", np.array([t_good])),
+    arrays = {"time": ("s", np.array([float(mbs.systemData.GetTime(start))])),
               "ode2_coordinates": ("1", np.asarray(mbs.systemData.GetODE2Coordinates(start))),
               "ode2_velocities": ("1", np.asarray(mbs.systemData.GetODE2Coordinates_t(start)))}
     for name, h in system.handles.bodies.items():
@@ -246,6 +297,5 @@ def write_failure(run_dir: Path, system: KneeSystem, exc: SimulationFailed) -> N
         arrays[f"{name}/rotation"] = ("1", np.asarray(
             mbs.GetNodeOutput(h.node, exu.OutputVariableType.RotationMatrix, start)))
     write_arrays(run_dir / "last_good_state.npz", arrays)
-    data = {k: ("1", v) for k, v in exc.sensor_data.items() if np.size(v)}
-    if data:
-        write_arrays(run_dir / "sensors_so_far.npz", data)
+    if run.data and min(len(v) for v in run.data.values()) > 0:
+        write_outputs(run_dir, collect(run), f"{system.knee.name} (failed)", plots_too=False)

@@ -158,8 +158,9 @@ def _dense(trip, n):
 
 @pytest.mark.parametrize("mode", ["element", "elastic_foundation"])
 def test_analytic_jacobian_matches_finite_differences_of_the_generalized_force(slab_sdf, mode):
-    """Two moving bodies in contact plus the ball against the fixed ground: the object Jacobian
-    from the kernel's 12×12 matrices equals −∂f/∂q and −∂f/∂q̇ by central differences (columns
+    """Two moving bodies in contact plus the ball against the fixed ground (mesh pairs) and a
+    sphere–plane pair without a Jacobian of its own (the coupling differentiates it) in the
+    same batch: the object Jacobian equals −∂f/∂q and −∂f/∂q̇ by central differences (columns
     of Euler parameters tangent to the unit sphere: a radial Δe is no rotation, and the
     constraint of each node removes it)."""
     from kneeexu.tissues import elastic_foundation
@@ -171,15 +172,19 @@ def test_analytic_jacobian_matches_finite_differences_of_the_generalized_force(s
     parts = _plate_and_ball(gap=-0.5)
     parts = KneeParts(bodies=parts.bodies, bushings=parts.bushings,
                       contact_pairs=parts.contact_pairs + (
-                          MeshContactPairSpec("floor", "c", "ground", "ball"),))
+                          MeshContactPairSpec("floor", "c", "ground", "ball"),
+                          MeshContactPairSpec("analytic_floor", "sp", "ground", "ball")))
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
-    h = build(mbs, parts, contacts={"c": ball}, contact_coupling="batched")
+    sphere_plane = SpherePlaneContact((0, 0, 0), (0, 1, 0), BALL_CENTRE, RADIUS)
+    h = build(mbs, parts, contacts={"c": ball, "sp": sphere_plane},
+              contact_coupling="batched")
     batch = h["top"].coupling.batch
     q, q_t = _state_in_contact(batch, np.random.default_rng(3))
     f0 = batch.generalized_force(q, q_t)
     assert np.abs(f0).max() > 10.0  # in contact
     assert np.count_nonzero(batch.pressure(0)) >= 5
+    assert np.abs(batch.last_wrench[2]).max() > 10.0  # the sphere–plane pair pushes too
     n = batch.n
     jq = -_dense(batch.jacobian_triplets(q, q_t, 1.0, 0.0), n)
     jv = -_dense(batch.jacobian_triplets(q, q_t, 0.0, 1.0), n)
@@ -302,8 +307,8 @@ def test_mesh_ball_at_rest_on_the_mount_balances_every_load(slab_sdf):
 
 
 def test_analytic_and_exudyn_numerical_object_jacobian_agree(slab_sdf):
-    """Same trajectory with Exudyn differentiating the object itself, at ≥ n extra force
-    evaluations per Jacobian."""
+    """Same trajectory and Newton convergence with Exudyn differentiating the object itself,
+    which costs ≥ n extra force evaluations per Jacobian."""
     parts = _plate_and_ball(gap=0.05, velocity=(5.0, 0.0, -3.0))
     out = {}
     for coupling in ("batched", "batched_numerical"):
@@ -314,6 +319,11 @@ def test_analytic_and_exudyn_numerical_object_jacobian_agree(slab_sdf):
     assert np.abs(pa - pn).max() < 1e-5
     assert bn.jacobian_evaluations == 0 and ba.jacobian_evaluations == ra.jacobians
     assert bn.evaluations - rn.newton_iterations >= 14 * rn.jacobians
+    # Exudyn's sign convention for jacobianUserFunction (−∂f/∂q of a right-hand-side force):
+    # right, Newton converges as with Exudyn's own Jacobian (582 iterations, 5 Jacobians here);
+    # with the sign flipped it took 33,101 iterations and 8,625 Jacobians.
+    assert ra.newton_iterations <= 1.05 * rn.newton_iterations
+    assert ra.jacobians <= rn.jacobians + 1
 
 
 def test_unknown_coupling_is_an_input_error():
