@@ -30,12 +30,15 @@ def lines(path: Path, x, series: dict, *, xlabel: str, ylabel: str, title: str =
 
 
 def pressure_map(path: Path, points: np.ndarray, pressure: np.ndarray, *, plane=(0, 2),
-                 labels=("x [mm]", "z [mm]"), title: str = "") -> Path:
-    """Scatter of per-point pressure [MPa] over the surface, projected on two body axes."""
+                 labels=("x [mm]", "z [mm]"), title: str = "", marker: str = "o",
+                 size: float = 6) -> Path:
+    """Scatter of per-point pressure [MPa] over the surface, projected on two body axes
+    (``marker``/``size`` as matplotlib's scatter: e.g. squares for contact elements)."""
     fig, ax = plt.subplots(figsize=(6.0, 4.6), dpi=110)
     order = np.argsort(pressure)
-    sc = ax.scatter(points[order, plane[0]], points[order, plane[1]], c=pressure[order], s=6,
-                    cmap="viridis", vmin=0.0, vmax=max(float(pressure.max()), 1e-9))
+    sc = ax.scatter(points[order, plane[0]], points[order, plane[1]], c=pressure[order],
+                    s=size, marker=marker, cmap="viridis", vmin=0.0,
+                    vmax=max(float(pressure.max()), 1e-9))
     fig.colorbar(sc, ax=ax, label="pressure [MPa]")
     ax.set_xlabel(labels[0])
     ax.set_ylabel(labels[1])

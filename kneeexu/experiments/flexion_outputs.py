@@ -44,6 +44,7 @@ class FlexionOutputs:
     bundles: dict                         # bundle -> (length (T,), force (T,)) mm, N
     contact_forces: dict                  # label -> (T,) N
     pressure_maps: list = field(default_factory=list)  # (angle rad, t s, pressure (N,), F N)
+    settle_time: float = 0.0              # s, when the flexion cycle starts
     notes: list[str] = field(default_factory=list)
 
 
@@ -223,7 +224,8 @@ def collect(run) -> FlexionOutputs:
                        "patellar_element_areas": ("mm^2", areas)})
         maps = _pressure_maps(run, tp, pressure, element_force)
     notes = list(knee.notes)
-    return FlexionOutputs(t, flexion, ch, arrays, bundles, forces, maps, notes)
+    return FlexionOutputs(t, flexion, ch, arrays, bundles, forces, pressure_maps=maps,
+                          notes=notes, settle_time=run.settle_time)
 
 
 def _pair_of_contact(handles, contact_name):
@@ -236,16 +238,15 @@ def _pair_of_contact(handles, contact_name):
 
 
 def _pressure_maps(run, tp, pressure, element_force):
-    """The recorded pressure closest to each requested angle while flexing (first half of
-    the cycle); angles the run did not reach are skipped."""
-    exp_angles = run.map_angles
+    """The recorded pressure closest to each requested angle while flexing (from the end of
+    the settle to the maximum flexion); angles the run did not reach within 2° are skipped."""
     flex = np.array([run.angle(x) for x in tp])
-    rising = tp <= run.settle_time + 0.5 * (run.end_time - run.settle_time) + 1e-9
+    top = tp[int(np.argmax(flex))] if len(flex) else 0.0
+    cand = np.flatnonzero((tp >= run.settle_time - 1e-9) & (tp <= top + 1e-9))
     out = []
-    for a in exp_angles:
-        cand = np.flatnonzero(rising)
+    for a in run.map_angles:
         if not len(cand):
-            continue
+            break
         i = cand[np.argmin(np.abs(flex[cand] - a))]
         if abs(flex[i] - a) > np.radians(2.0):
             continue
@@ -263,17 +264,20 @@ def write_outputs(run_dir: Path, out: FlexionOutputs, name: str, plots_too: bool
 
 
 def write_plots(run_dir: Path, out: FlexionOutputs, name: str) -> None:
-    deg = from_internal(out.flexion, "deg")
+    """The bundle-length and contact-force plots over the flexion cycle (the settle, at 0°,
+    is left out) and the patellar pressure maps."""
+    cycle = out.time >= out.settle_time - 1e-12
+    deg = from_internal(out.flexion[cycle], "deg")
     panels: dict[str, dict] = {}
     for bundle, (length, _) in out.bundles.items():
         fam = next((f for f in FAMILIES if bundle.upper().startswith(f.upper())),
                    "menisci and other")
-        panels.setdefault(fam, {})[bundle] = (deg, length)
+        panels.setdefault(fam, {})[bundle] = (deg, length[cycle])
     plots.panels(run_dir / "bundle_length_vs_flexion.png", panels,
                  xlabel="knee flexion [deg]", ylabel="length [mm]",
                  title=f"{name}: ligament bundle length vs flexion")
     plots.lines(run_dir / "contact_forces_vs_flexion.png", deg,
-                {k: v for k, v in out.contact_forces.items()},
+                {k: v[cycle] for k, v in out.contact_forces.items()},
                 xlabel="knee flexion [deg]", ylabel="contact force [N]",
                 title=f"{name}: contact forces vs flexion")
     centres = out.arrays.get("patellar_element_centres")
@@ -281,5 +285,7 @@ def write_plots(run_dir: Path, out: FlexionOutputs, name: str) -> None:
         a = from_internal(angle, "deg")
         plots.pressure_map(run_dir / f"patellar_pressure_{a:.0f}deg.png", centres[1], p,
                            plane=(2, 1), labels=("z (lateral) [mm]", "y (superior) [mm]"),
-                           title=f"{name}: patellar pressure at {a:.0f} deg "
-                                 f"(t = {t:.2f} s, PF force {np.linalg.norm(f):.1f} N)")
+                           marker="s", size=60,
+                           title=f"{name}: patellar pressure at {a:.0f}° flexion\n"
+                                 f"t = {t:.2f} s, PF force {np.linalg.norm(f):.1f} N, "
+                                 f"peak {float(np.max(p)):.2f} MPa")

@@ -1,9 +1,10 @@
 """A :class:`~kneeexu.knee_model.KneeModel` built into Exudyn for a knee experiment.
 
 What the builder does not know about and an experiment needs: the flexion driver (femur →
-tibia, :mod:`kneeexu.build.drivers`), the quadriceps tone on the patella, optional constant
-loads (tests), timing counters around every contact evaluation, and pre-step hooks (progress,
-follower forces, recording arrays the sensors cannot hold).
+tibia, :mod:`kneeexu.build.drivers`), the quadriceps tone on the patella, a load ramp that
+scales gravity and tone, optional settling dampers to ground (zero stiffness, switched by the
+experiment), optional constant loads (tests), timing counters around every contact evaluation
+(loads coupling) and pre-step hooks (progress, recording arrays the sensors cannot hold).
 
 Quadriceps: each line is a constant-magnitude force at its patellar point directed at its
 femoral origin. The direction follows the patella: it is recomputed in the pre-step function

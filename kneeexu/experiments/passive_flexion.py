@@ -4,15 +4,25 @@ The femur is fixed; the tibia's Grood–Suntay flexion is prescribed (its other 
 patellar and meniscal DOF are free); gravity on or off per scenario; the quadriceps lines pull
 the patella with a constant tone whose direction follows it (:mod:`.knee_system`).
 
-Flexion profile (:func:`flexion_profile`): held at 0 during ``settle_time``, then
-θ = θmax·(1 − cos 2πs)/2 with s = (t − settle)/cycle_time, so the angle and its rate are
-continuous (zero rate at both ends of the cycle; the angular acceleration steps to
-2π²θmax/T², 10 rad/s² for 120° in 2 s, which the prescribed joint takes without trouble).
+Flexion profile (:func:`flexion_profile`): held at 0 during ``settle_time``, then up and down
+in two minimum-jerk halves (s = (t − settle)/cycle_time): angle, rate and acceleration are
+continuous. A raised cosine (continuous rate only) steps the angular acceleration to
+2π²θmax/T² when the cycle starts; with 120° in 1.8 s (12.7 rad/s²) that jolt stopped the
+Lenhart knee's run at once, with 2 s it passed (measured). Peak rate 3.75·θmax/T
+(3.9 rad/s for 120° in 2 s), peak acceleration 23·θmax/T² (12 rad/s²).
 
-Robustness: :func:`kneeexu.build.run_dynamic` retries Newton failures with halved steps; if the
-run still fails, :func:`run` writes what it has (time series so far, the last converged state,
-the failure message) into the run folder and re-raises :class:`SimulationFailed` naming the
-time reached and the contact or connector with the largest or a non-finite force.
+Settling (before the flexion starts): gravity and tone ramp in, translational dampers to
+ground hold the light bodies back and fade out by settle_time (see SETTLE_DAMPING); the run
+starts from zero accelerations.
+
+Recording: the builder's sensors (every record_period) and, from a pre-step hook at the same
+times, the patellofemoral per-element pressure and force vectors.
+
+Robustness: :func:`kneeexu.build.run_dynamic` retries Newton failures with halved steps (each
+retry restarts at t = 0); if the run still fails, :func:`run` re-evaluates every contact at
+the last converged and at the failed state, writes what it has (time series so far, the last
+converged state, the message) into the run folder and re-raises :class:`SimulationFailed`
+naming the time reached and the contact or connector with a non-finite or the largest force.
 """
 
 from __future__ import annotations
@@ -29,17 +39,24 @@ import numpy as np
 from ..build import RunReport, SimulationFailed, run_dynamic, solver_settings
 from ..knee_model import KneeModel
 from ..results import write_arrays
-from .knee_system import PATELLA, KneeSystem, build_knee_system
+from .knee_system import KneeSystem, build_knee_system
+
+
+def minimum_jerk(x: float) -> float:
+    """10x³ − 15x⁴ + 6x⁵ on [0, 1]: rises 0 → 1 with zero rate and acceleration at both ends."""
+    x = min(max(x, 0.0), 1.0)
+    return x * x * x * (10.0 + x * (6.0 * x - 15.0))
 
 
 def flexion_profile(settle_time: float, cycle_time: float,
                     max_flexion: float) -> Callable[[float], float]:
-    """θ(t) [rad]: 0 while settling, a raised-cosine cycle 0 → max → 0, then 0."""
+    """θ(t) [rad]: 0 while settling, 0 → max → 0 over cycle_time, then 0; each half a
+    minimum-jerk ramp, so angle, rate and acceleration are continuous."""
     def angle(t: float) -> float:
         s = (t - settle_time) / cycle_time
         if s <= 0.0 or s >= 1.0:
             return 0.0
-        return 0.5 * max_flexion * (1.0 - math.cos(2.0 * math.pi * s))
+        return max_flexion * minimum_jerk(2.0 * s if s <= 0.5 else 2.0 - 2.0 * s)
     return angle
 
 
@@ -172,13 +189,14 @@ def run(knee: KneeModel, scenario, *, progress=print, run_dir: Path | None = Non
         end_time: float | None = None, ligament_backend: str | None = None,
         contacts_enabled: bool = True, gravity: bool | None = None, loads=None,
         quadriceps: bool = True, contact_coupling: str = "batched",
-        settle_damping: float = SETTLE_DAMPING, hooks=()) -> FlexionRun:
+        settle_damping: float = SETTLE_DAMPING, hooks=(), timers: bool = False) -> FlexionRun:
     """Simulate ``scenario``'s passive flexion on ``knee``.
 
     end_time [s] cuts the run short (default settle_time + cycle_time); ligament_backend and
     gravity default to the scenario's. contact_coupling: the builder's ("batched": one
     compiled object with analytic Jacobian; "loads": user-function loads, timed per contact).
     hooks: extra ``hook(system, t)`` called before every step (t = the step's end time).
+    timers: let Exudyn time its solver phases (``mbs.sys["dynamicSolver"].timer``).
     On failure after the retries, writes the data so far, the last converged state and the
     message into ``run_dir`` (if given) and re-raises.
     """
@@ -203,6 +221,13 @@ def run(knee: KneeModel, scenario, *, progress=print, run_dir: Path | None = Non
                                newton_rel_tol=sol.newton_rel_tol,
                                newton_abs_tol=sol.newton_abs_tol,
                                record_period=sol.record_period)
+    # Start from zero accelerations instead of solving for them: the gravity and tone loads
+    # are set by the pre-step hooks, which run only after Exudyn's initial-acceleration
+    # solve; on a retry that solve would see the loads the failed attempt left behind (full
+    # tone on the 18 g patella: a 1600 m/s² start, measured to fail the retries at once).
+    # The knee starts at rest with the ramped loads at zero, so zero is the right start.
+    settings.timeIntegration.generalizedAlpha.computeInitialAccelerations = False
+    settings.show.computationTime = bool(timers)  # measured silently: verboseMode is 0
     progress(f"  simulating {t_end:.3f} s at h = {1e3 * sol.step:g} ms: "
              f"{len(knee.parts.bodies)} bodies, {len(knee.parts.ligaments)} ligaments, "
              f"{len(system.handles.contacts)} contact pairs")
@@ -211,6 +236,7 @@ def run(knee: KneeModel, scenario, *, progress=print, run_dir: Path | None = Non
         report = run_dynamic(system.mbs, settings, system.handles,
                              max_halvings=sol.max_step_halvings)
     except SimulationFailed as exc:
+        exc.system = system  # for callers that inspect the failed system (benchmarks)
         if run_dir is None:
             raise
         partial = FlexionRun(system, None, exc.sensor_data, angle,
@@ -219,10 +245,12 @@ def run(knee: KneeModel, scenario, *, progress=print, run_dir: Path | None = Non
                              tuple(exp.pressure_map_angles))
         diagnosis = contact_diagnosis(system)
         write_failure(Path(run_dir), partial, exc, diagnosis)
-        raise SimulationFailed(f"{exc}; {diagnosis}; data so far and the last converged "
-                               f"state are in {run_dir}", time_reached=exc.time_reached,
-                               attempts=exc.attempts, culprit=exc.culprit,
-                               sensor_data=exc.sensor_data) from exc
+        failed = SimulationFailed(f"{exc}; {diagnosis}; data so far and the last converged "
+                                  f"state are in {run_dir}", time_reached=exc.time_reached,
+                                  attempts=exc.attempts, culprit=exc.culprit,
+                                  sensor_data=exc.sensor_data)
+        failed.system = system
+        raise failed from exc
     wall = time.perf_counter() - started
     progress(f"  done: {report.steps_taken} steps in {wall:.1f} s wall "
              f"({1e3 * wall / max(report.steps_taken, 1):.2f} ms/step, "

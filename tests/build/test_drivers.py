@@ -5,12 +5,12 @@ from __future__ import annotations
 import exudyn as exu
 import numpy as np
 import pytest
+from exudyn import itemInterface as eii
 
 from kneeexu.build import assemble_system, build, run_dynamic, solver_settings
 from kneeexu.build.drivers import add_driver_sensors, add_flexion_driver, joint_frame
 from kneeexu.kinematics.grood_suntay import JointFrames, jcs_rotation
 from kneeexu.knee_parts import KneeParts, RigidBodySpec
-from exudyn import itemInterface as eii
 
 MASS = 0.5e-3  # t
 AXIS_POINT = np.array([0.0, 21.0, 0.0])

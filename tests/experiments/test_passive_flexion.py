@@ -29,7 +29,9 @@ SCENARIO = PROJECT_ROOT / "scenarios" / "knee_passive_flexion.yaml"
 SETTLE = 0.2  # s
 SHORT = {"experiment": {"settle_time": f"{SETTLE} s", "cycle_time": "0.2 s",
                         "max_flexion": "5 deg", "pressure_map_angles": ["0 deg", "5 deg"]},
-         "solver": {"newton_rel_tol": 1e-4}}
+         "solver": {"newton_rel_tol": 1e-4},
+         # ACL_PL (imaging length ~25 mm, loaded in this run otherwise) made slack throughout
+         "ligaments": {"bundles": {"ACL_PL": {"stiffness": "3400 N", "l0": "60 mm"}}}}
 AXIAL = np.array([0.0, 100.0, 0.0])  # N on the tibia, pushing it onto the femur
 
 
@@ -55,10 +57,18 @@ def test_flexion_profile_is_smooth_and_reaches_its_maximum():
     angle = pfx.flexion_profile(0.2, 2.0, math.radians(120))
     assert angle(0.0) == angle(0.2) == angle(2.2) == angle(3.0) == 0.0
     assert angle(1.2) == pytest.approx(math.radians(120))
-    h = 1e-6
-    for t in (0.2, 2.2):  # the rate is continuous (zero) where the cycle starts and ends
-        assert abs(angle(t + h) - angle(t - h)) / (2 * h) < 1e-4
-    assert 0 < angle(0.7) < angle(1.0) < angle(1.2)
+    assert angle(0.7) == pytest.approx(math.radians(60))  # halfway up at a quarter cycle
+    assert 0 < angle(0.5) < angle(0.7) < angle(1.0) < angle(1.2) > angle(1.5) > angle(2.0) > 0
+    h = 1e-4
+    for t in (0.2, 1.2, 2.2):  # rate and acceleration continuous where the pieces join
+        rate = (angle(t + h) - angle(t - h)) / (2 * h)
+        accel_left = (angle(t) - 2 * angle(t - h) + angle(t - 2 * h)) / h ** 2
+        accel_right = (angle(t + 2 * h) - 2 * angle(t + h) + angle(t)) / h ** 2
+        assert abs(rate) < 1e-6 and abs(accel_left - accel_right) < 0.05, t
+    # the largest acceleration is 23 θmax / T² (≈ 12.1 rad/s² here), not at the joins
+    acc = [(angle(t + h) - 2 * angle(t) + angle(t - h)) / h ** 2
+           for t in np.arange(0.2 + h, 2.2 - h, 1e-3)]
+    assert max(np.abs(acc)) == pytest.approx(23.09 * math.radians(120) / 4, rel=0.01)
 
 
 def test_no_nan_and_the_tibia_follows_the_prescribed_flexion(loaded):
@@ -71,6 +81,14 @@ def test_no_nan_and_the_tibia_follows_the_prescribed_flexion(loaded):
     # The other five tibial DOF are free: the tibia turns and slides while it is flexed.
     assert np.ptp(ch["tibia_internal_rotation"]) > math.radians(0.5)
     assert np.ptp(ch["tibia_anterior"]) > 0.2
+
+
+def test_a_bundle_with_l0_above_its_longest_length_carries_no_force(loaded):
+    run, out = loaded
+    ch = {c.name: c.values for c in out.channels}
+    assert ch["ACL_PL_length"].max() < 60.0
+    assert np.all(ch["ACL_PL_force"] == 0.0)
+    assert ch["ACL_AM_force"].max() > 1.0 and ch["PT_2_force"].max() > 1.0
 
 
 def test_static_settle_balances_the_applied_load(loaded):
