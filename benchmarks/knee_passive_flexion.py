@@ -19,7 +19,8 @@ and the contact counters:
                 iterations and Jacobians;
   other model   the rest of Exudyn's RHS and Jacobian time (bodies, meniscus bushings, driver);
   linear solver sparse factorisation and Newton increments;
-  python hooks  pre-step functions (loads, settling dampers, pressure recording, progress);
+  python hooks  Exudyn's "python" timer (the pre-step functions: loads, settling dampers,
+                pressure recording, progress);
   rest          wall time not in those (sensors, solver overhead, Python around the solve).
 
 OpenSim peer: not run. The opensim 4.6 pip package loads neither smith2019.osim nor

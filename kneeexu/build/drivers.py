@@ -15,8 +15,8 @@ Why a constraint rather than a stiff torsional spring: it follows the prescribed
 equation, and its Lagrange multiplier is the flexion moment the knee needs (output
 ``TorqueLocal`` component 2, N·mm, about the axis x0' × y1, i.e. conjugate to α).
 
-The offset function is a Python callback of time only (Exudyn evaluates it a few times per
-Newton iteration: about 1 µs of Python each, negligible here).
+The offset function is a Python callback of time only, evaluated with the constraint's
+residual and Jacobian.
 """
 
 from __future__ import annotations

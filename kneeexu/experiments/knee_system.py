@@ -8,9 +8,9 @@ experiment), optional constant loads (tests), timing counters around every conta
 
 Quadriceps: each line is a constant-magnitude force at its patellar point directed at its
 femoral origin. The direction follows the patella: it is recomputed in the pre-step function
-from the converged pose at the start of each step and held during the step (a 7.5 N force
-turning by well under a milliradian per 1 ms step; freezing it costs nothing in Newton
-iterations, unlike a frozen contact force).
+from the converged pose at the start of each step and held during the step — a one-step lag
+of a 7.5 N follower force whose line turns by at most a few milliradians per 1 ms step (the
+flexion rate peaks at 3.9 rad/s), not a stiff force frozen like a contact would be.
 """
 
 from __future__ import annotations

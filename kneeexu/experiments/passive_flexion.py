@@ -6,10 +6,9 @@ the patella with a constant tone whose direction follows it (:mod:`.knee_system`
 
 Flexion profile (:func:`flexion_profile`): held at 0 during ``settle_time``, then up and down
 in two minimum-jerk halves (s = (t − settle)/cycle_time): angle, rate and acceleration are
-continuous. A raised cosine (continuous rate only) steps the angular acceleration to
-2π²θmax/T² when the cycle starts; with 120° in 1.8 s (12.7 rad/s²) that jolt stopped the
-Lenhart knee's run at once, with 2 s it passed (measured). Peak rate 3.75·θmax/T
-(3.9 rad/s for 120° in 2 s), peak acceleration 23·θmax/T² (12 rad/s²).
+continuous, so the start of the cycle gives the light patella and wedges no jolt (a raised
+cosine would step the angular acceleration to 2π²θmax/T², 10 rad/s² for 120° in 2 s).
+Peak rate 3.75·θmax/T (3.9 rad/s for 120° in 2 s), peak acceleration 23·θmax/T² (12 rad/s²).
 
 Settling (before the flexion starts): gravity and tone ramp in, translational dampers to
 ground hold the light bodies back and fade out by settle_time (see SETTLE_DAMPING); the run
