@@ -143,6 +143,12 @@ def _scenario_pairs(scenario, geometry, fields, out: KneeContacts, bodies: dict)
 
 def _meniscus_pairs(scenario, geometry, fields, out: KneeContacts, wedges: dict) -> None:
     law = scenario.knee.meniscus_contact or MENISCUS_CARTILAGE
+    mode = scenario.knee.meniscus_contact_mode
+    if (mode == "elastic_foundation") != hasattr(law, "youngs_modulus"):
+        raise InputError(f"meniscus contact mode '{mode}' does not fit its law "
+                         f"{type(law).__name__}", key="knee.meniscus_contact",
+                         expected="an elastic_foundation law for mode elastic_foundation, "
+                                  "a hertz law otherwise")
     for side, bodies in wedges.items():
         against = (("femur", "femur_cartilage", +1.0), ("tibia", SPLIT[side], -1.0))
         for body in bodies:
@@ -153,15 +159,14 @@ def _meniscus_pairs(scenario, geometry, fields, out: KneeContacts, wedges: dict)
                     continue
                 name = f"{body.name}_{target}"
                 contact = MeshContact(fields(role), body.to_local(pts),
-                                      body.directions_to_local(nrm), area, law, mode="patch")
+                                      body.directions_to_local(nrm), area, law, mode=mode)
                 out.add(name, contact, target, body.name)
                 names.append(name)
             out.meniscal[body.name] = tuple(names)
     if wedges:
         out.notes.append(f"meniscus contacts: each wedge's faces within {FACING_CONE_DEG:g}° of "
                          "axial against femur_cartilage and of -axial against its compartment's "
-                         f"tibial cartilage, patch mode, k = {law.stiffness:g} N/mm^"
-                         f"{law.exponent:g}, n = {law.exponent:g}, B = {law.damping_max:g} N·s/mm")
+                         f"tibial cartilage, {mode} mode, law {law}")
 
 
 def knee_contacts(scenario, geometry: KneeGeometry, bodies: dict, wedges: dict) -> KneeContacts:

@@ -3,7 +3,7 @@
 A scenario is YAML read with ``yaml.safe_load``. ``extends: other.yaml`` (relative to the file)
 makes a variant: the variant holds only what changes; mappings merge key by key, anything else
 (numbers, strings, lists) replaces; a key set to ``null`` in a variant removes it (back to the
-default). The merged mapping is validated into frozen dataclasses (:mod:`kneeexu.scenario_schema`).
+default); a tagged block whose ``name:``/``kind:`` changes is replaced whole. The merged mapping is validated into frozen dataclasses (:mod:`kneeexu.scenario_schema`).
 
 Validation rules, from dataclass field types and metadata:
 - unknown keys, missing required keys, wrong types raise :class:`~kneeexu.errors.InputError`
@@ -52,12 +52,19 @@ def _read_yaml(path: Path) -> dict:
     return data
 
 
+def _retagged(base: dict, override: dict) -> bool:
+    """A tagged block (``name:`` of a law, ``kind:`` of an experiment) switched to another
+    choice is replaced whole: the old choice's parameters mean nothing to the new one."""
+    return any(t in override and t in base and override[t] != base[t] for t in ("name", "kind"))
+
+
 def _merge(base: dict, override: dict) -> dict:
     out = dict(base)
     for key, value in override.items():
         if value is None:
             out.pop(key, None)
-        elif isinstance(value, dict) and isinstance(out.get(key), dict):
+        elif isinstance(value, dict) and isinstance(out.get(key), dict) \
+                and not _retagged(out[key], value):
             out[key] = _merge(out[key], value)
         else:
             out[key] = value

@@ -113,6 +113,10 @@ class Knee:
         {"medial": Meniscus(), "lateral": Meniscus()}))
     quadriceps: Quadriceps = field(default_factory=Quadriceps)
     meniscus_contact: Optional[ContactLaw] = None  # default: the source's 19 / 3.37 / 0.1
+    # "patch" (the source's Adams way: one force per wedge from its deepest point) or a smooth
+    # per-point sum ("element" / "elastic_foundation"), which keeps Newton's residual
+    # differentiable when the deepest point of a small wedge jumps between vertices.
+    meniscus_contact_mode: Literal["patch", "element", "elastic_foundation"] = "patch"
 
 
 @dataclass(frozen=True)

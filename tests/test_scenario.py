@@ -168,3 +168,24 @@ def test_contact_law_block_with_exponent_dependent_unit(tmp_path):
     p5 = write(tmp_path, "c5.yaml", p.read_text().replace("exponent: 2.07", "exponent: 0.5"))
     with pytest.raises(InputError, match=r"key 'contacts.tf_medial.law.exponent'"):
         scenario.load(p5)
+
+
+def test_switching_a_law_replaces_the_block_instead_of_merging(tmp_path):
+    write(tmp_path, "base.yaml", """
+        name: base
+        contacts:
+          tf:
+            sdf_surface: femur_cartilage
+            point_surface: tibia_cartilage
+            mode: patch
+            law: {name: hertz, stiffness: 327, exponent: 2.07, damping_max: 5}
+    """)
+    v = write(tmp_path, "v.yaml", """
+        extends: base.yaml
+        contacts:
+          tf:
+            mode: elastic_foundation
+            law: {name: elastic_foundation, youngs_modulus: 5 MPa}
+        """)
+    law = scenario.load(v).contacts["tf"].law
+    assert type(law).__name__ == "ElasticFoundationParams" and law.youngs_modulus == 5.0

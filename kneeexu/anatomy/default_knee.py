@@ -32,8 +32,14 @@ intercondylar notch             20 wide; roof (Blumensaat   typical
                                 at x = 0
 trochlear groove                6.5 deep, sulcus angle      typical (sulcus angle ~138 +- 6);
                                 ~140 deg, near z = 1        lateral facet 1.5 higher than medial
-femoral cartilage               2.0 thick                   typical 1.5-2.5 (Shepherd & Seedhom
-                                                            1999)
+femoral cartilage               2.0 thick, thinning to 0.5  typical 1.5-2.5 (Shepherd & Seedhom
+                                at the trochlea's proximal  1999); cartilage thins at its margins
+                                border and the notch front
+trochlear cartilage             proximal border 57-68 above the patella articulates with the
+                                the joint line, convex,     proximal trochlea near extension, so
+                                highest laterally (>= 9     its contact stays off the rim from
+                                above the patellar          extension to deep flexion
+                                cartilage at extension)
 tibial plateau                  71 ML; AP 47 medial,        typical adult female (~70 ML, ~45 AP)
                                 43 lateral
 tibial cartilage                3.0 thick; medial concave   typical: medial dish, lateral convex

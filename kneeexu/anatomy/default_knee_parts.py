@@ -56,21 +56,46 @@ def tibia_bone() -> Part:
 
 # ----------------------------------------------------------------------------- femoral cartilage
 
-_FC_ROWS = (31, 18)          # polar-angle rows: posterior condyles -> notch front -> trochlea
+_FC_ROWS = (31, 30)          # polar-angle rows: posterior condyles -> notch front -> trochlea
 _FC_COLS = (14, 10, 14)      # medial condyle / notch / lateral condyle columns
 FC_ALPHA_POSTERIOR = -216.0  # posterior end of the condylar cartilage, deg
 
 
 def _fc_alpha_top(z):
-    """Proximal end (deg) of the trochlear cartilage: higher on the lateral facet."""
-    return 26.0 + 6.0 * smoothstep(-20.0, 25.0, z)
+    """Proximal end (deg) of the trochlear cartilage: a border convex proximally, higher on the
+    lateral facet, 11-17 mm above the patellar cartilage at extension (y about 57-68 mm), so the
+    patella articulates with the proximal trochlea near full extension."""
+    z = np.asarray(z, dtype=float)
+    return 55.0 + 7.0 * smoothstep(-20.0, 25.0, z) - 4.0 * ((z - 3.0) / 28.0) ** 2
+
+
+FC_RIM_TAPER = 15.0     # the trochlear cartilage thins over this many degrees below its top
+FC_NOTCH_TAPER = 20.0   # ... and over this many degrees above the front of the notch
+FC_RIM_THICKNESS = 0.5  # cartilage thickness at those borders, mm
+FC_R_MAX = 71.0         # ray search radius for the extended trochlea, mm (r_min + k * 1.5)
+
+
+def _fc_thickness(z, alpha):
+    """Femoral cartilage thickness (mm): ``T_FEMORAL``, thinning smoothly towards the proximal
+    border of the trochlea and towards the front of the intercondylar notch, where the patella's
+    central ridge passes in deep flexion."""
+    top = _fc_alpha_top(z)
+    front = S.NOTCH_FRONT_ALPHA
+    # Fully thinned at the notch front, fading proximally, along the notch walls (posteriorly)
+    # and medial-laterally beyond the walls.
+    along = np.where(alpha >= front, smoothstep(front + FC_NOTCH_TAPER, front, alpha),
+                     smoothstep(front - 15.0, front, alpha))
+    notch = along * (1.0 - smoothstep(S.NOTCH_HALF_WIDTH, S.NOTCH_HALF_WIDTH + 5.0, np.abs(z)))
+    thin = np.maximum(smoothstep(top - FC_RIM_TAPER, top, alpha), notch)
+    return S.T_FEMORAL - (S.T_FEMORAL - FC_RIM_THICKNESS) * thin
 
 
 def _fc_edges(alpha):
     """Medial and lateral cartilage edges (z, mm): full condyle width distally, narrower trochlea."""
     half = S.CONDYLE_WIDTH / 2.0
-    medial = -half + 12.1 * smoothstep(-55.0, -15.0, alpha)
-    lateral = half - 5.1 * smoothstep(-45.0, -10.0, alpha)
+    # The proximal trochlea narrows with the femoral shaft above it.
+    medial = -half + 12.1 * smoothstep(-55.0, -15.0, alpha) + 2.0 * smoothstep(30.0, 60.0, alpha)
+    lateral = half - 5.1 * smoothstep(-45.0, -10.0, alpha) - 4.0 * smoothstep(30.0, 60.0, alpha)
     return medial, lateral
 
 
@@ -103,8 +128,11 @@ def femoral_cartilage_grid():
 
 def femoral_cartilage() -> Part:
     z, alpha, mask = femoral_cartilage_grid()
-    r_out = S.ray_radius(S.femur_articular_fn, z, alpha)
-    r_in = S.ray_radius(S.femur_articular_fn, z, alpha, level=-S.T_FEMORAL)
+    # The outer surface is the articular surface except near the proximal border, where it
+    # descends towards the bone (which lies T_FEMORAL below it everywhere).
+    level = _fc_thickness(z, alpha) - S.T_FEMORAL
+    r_out = S.ray_radius(S.femur_articular_fn, z, alpha, level=level, r_max=FC_R_MAX)
+    r_in = S.ray_radius(S.femur_articular_fn, z, alpha, level=-S.T_FEMORAL, r_max=FC_R_MAX)
     v, f = grid_shell(_radial_points(r_out, alpha, z), _radial_points(r_in, alpha, z), mask)
     return Part("femur_cartilage", "femur", "cartilage", v, f)
 

@@ -206,10 +206,11 @@ def ray_radius(fn, z, alpha, level: float = 0.0, r_min: float = 8.0, r_max: floa
     """Outermost radius (mm) where ``fn == level`` on rays from the flexion axis.
 
     Rays lie in the sagittal plane at height ``z`` with polar angle ``alpha`` (deg); both are
-    arrays of one shape.
+    arrays of one shape. ``level`` is a scalar or an array of that shape (one level per ray).
     """
     z, alpha = np.broadcast_arrays(np.asarray(z, float), np.asarray(alpha, float))
     shape = z.shape
+    level = np.broadcast_to(np.asarray(level, float), shape).ravel()[:, None]
     z, a = z.ravel(), np.radians(alpha.ravel())
     c, s = np.cos(a)[:, None], np.sin(a)[:, None]
 

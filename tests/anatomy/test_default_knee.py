@@ -18,6 +18,7 @@ from kneeexu.anatomy import default_knee as dk
 from kneeexu.anatomy.default_knee_shapes import GROOVE_Z
 from kneeexu.anatomy.mass_properties import mass_properties
 from kneeexu.anatomy.meniscus_wedges import fit_centre, section_meniscus
+from kneeexu.anatomy.patellar_grid import patellar_grid
 from kneeexu.errors import InputError
 from kneeexu.io.mesh import load_mesh
 from kneeexu.units import DENSITY_BONE
@@ -224,7 +225,6 @@ def test_patella_rests_on_the_proximal_trochlea_with_its_ridge_in_the_groove(mes
     _, d, _ = trimesh.proximity.closest_point(fem, pat.vertices)
     touching = pat.vertices[d < 0.3]
     assert touching[:, 1].mean() < pat.vertices[:, 1].mean()  # contact on its distal half
-    assert pat.vertices[:, 1].max() > fem.vertices[:, 1].max()  # it overhangs the trochlea
     # Across the patella at the contact height the articular face is most posterior at the
     # central ridge, which sits in the trochlear groove.
     z = np.arange(-10.0, 16.01, 0.5)
@@ -234,6 +234,46 @@ def test_patella_rests_on_the_proximal_trochlea_with_its_ridge_in_the_groove(mes
     assert abs(z[ridge] - GROOVE_Z) < 3.0
     for dz in (-10.0, 10.0):
         assert np.interp(z[ridge] + dz, z, x) > x[ridge] + 1.5
+
+
+def _rim_segments(mesh, min_angle_deg=60.0):
+    """End points of the edges along a cartilage sheet's open rim [mm]: where its articular (or
+    bony) face meets the wall closing the sheet, the only sharp edges of the smooth sheet."""
+    e = mesh.face_adjacency_edges[mesh.face_adjacency_angles > np.radians(min_angle_deg)]
+    return mesh.vertices[e[:, 0]], mesh.vertices[e[:, 1]]
+
+
+def _distance_to_segments(points, a, b):
+    """Distance [mm] from each point to the nearest of the segments a-b."""
+    ab = b - a
+    t = np.clip(np.einsum("pij,ij->pi", points[:, None, :] - a[None], ab) / (ab * ab).sum(1), 0, 1)
+    return np.linalg.norm(points[:, None, :] - (a[None] + t[..., None] * ab[None]), axis=2).min(1)
+
+
+def test_patellofemoral_contact_stays_off_the_femoral_cartilage_rim(knee, meshes):
+    """From extension to 120 deg the patella (rotated about the trochlear axis, tendon length
+    kept) touches the femoral cartilage only well inside its rim: a contact element whose
+    closest femoral point lies on or near the rim gets a normal that swings with every small
+    displacement, and the patellofemoral force flips between Newton iterates."""
+    pat, fem = meshes["patella_cartilage"], meshes["femur_cartilage"]
+    # The trochlear cartilage reaches well above the patella at extension.
+    assert fem.vertices[:, 1].max() >= pat.vertices[:, 1].max() + 8.0
+    grid = patellar_grid(pat)
+    a, b = _rim_segments(fem)
+    assert len(a) > 200  # the rim runs around the condyles, the notch and the trochlea
+    axis = knee.landmarks["trochlear_axis"]
+    touching = {}
+    for flexion in range(0, 121, 4):
+        patella = patella_tracking(knee, flexion) if flexion else 0.0
+        centres = rotate(grid.centres, axis, -np.radians(patella))
+        closest, d, _ = trimesh.proximity.closest_point(fem, centres)
+        near = (d < 1.0) | (trimesh.proximity.signed_distance(fem, centres) > 0)
+        touching[flexion] = int(near.sum())
+        if near.any():
+            rim = _distance_to_segments(closest[near], a, b)
+            assert rim.min() >= 3.0, (flexion, float(rim.min()))
+    # The check has something to check: most elements articulate up to 90 deg of flexion.
+    assert min(n for f, n in touching.items() if f <= 90) >= 30, touching
 
 
 # ----------------------------------------------------------------------------- landmarks
