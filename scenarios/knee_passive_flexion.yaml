@@ -75,7 +75,10 @@ knee:
 solver:
   step: 1 ms
   spectral_radius: 0.8
-  newton_rel_tol: 1.0e-6
+  # 1e-4: the contact residual is only piecewise smooth (trilinear SDF, deepest-point patches);
+  # at 1e-6 Newton oscillates between iterates, while 1e-4 trajectories differ from 1e-6 runs
+  # by < 0.2 um where both converge.
+  newton_rel_tol: 1.0e-4
   newton_abs_tol: 1.0e-6
   max_step_halvings: 3
   ligament_backend: symbolic
