@@ -8,16 +8,14 @@ header), force_vs_approach.png and one pressure map per pair at the deepest appr
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
 
-from kneeexu import plots, scenario
-from kneeexu.errors import KneeexuError
+from kneeexu import plots, scenario, study
 from kneeexu.experiments import contact_check
 from kneeexu.knee_geometry import load_knee
-from kneeexu.results import new_run_dir, write_table
+from kneeexu.results import write_table
 from kneeexu.units import from_internal
 
 HERE = Path(__file__).resolve().parent
@@ -31,10 +29,7 @@ def prepare(path: Path = HERE / "contact_check.yaml", overrides: dict | None = N
 def main(path: Path = HERE / "contact_check.yaml", run: str | None = None,
          overrides: dict | None = None, root: Path | None = None, progress=print) -> Path:
     t0 = time.perf_counter()
-    sc = prepare(path, overrides)
-    run_dir = new_run_dir(sc.name, run, root)
-    scenario.write_resolved(sc, run_dir, source=path)
-    progress(f"{sc.name}: knee '{sc.geometry.knee}' -> {run_dir}")
+    sc, run_dir = study.start_run(path, overrides, run, root, progress)
     knee = load_knee(sc.geometry)
     result = contact_check.run(knee, sc, progress)
     write_table(run_dir / "contact_check.csv", result.channels)
@@ -65,16 +60,7 @@ def _plots(run_dir: Path, sc, result):
 
 
 def cli(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("scenario", nargs="?", type=Path, default=HERE / "contact_check.yaml")
-    ap.add_argument("--run", default=None, help="run folder name (default: a timestamp)")
-    args = ap.parse_args(argv)
-    try:
-        main(args.scenario, args.run)
-    except KneeexuError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    return study.cli(main, HERE / "contact_check.yaml", __doc__.splitlines()[0], argv)
 
 
 if __name__ == "__main__":

@@ -12,16 +12,13 @@ failure.txt, last_good_state.npz and the data recorded until the failure there.
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
 
-from kneeexu import scenario
-from kneeexu.errors import KneeexuError
+from kneeexu import scenario, study
 from kneeexu.experiments import flexion_outputs, passive_flexion
 from kneeexu.knee import describe_knee
-from kneeexu.results import new_run_dir
 
 HERE = Path(__file__).resolve().parent
 
@@ -34,10 +31,7 @@ def prepare(path: Path = HERE / "knee_passive_flexion.yaml", overrides: dict | N
 def main(path: Path = HERE / "knee_passive_flexion.yaml", run: str | None = None,
          overrides: dict | None = None, root: Path | None = None, progress=print) -> Path:
     t0 = time.perf_counter()
-    sc = prepare(path, overrides)
-    run_dir = new_run_dir(sc.name, run, root)
-    scenario.write_resolved(sc, run_dir, source=path)
-    progress(f"{sc.name}: knee '{sc.geometry.knee}' -> {run_dir}")
+    sc, run_dir = study.start_run(path, overrides, run, root, progress)
     knee = describe_knee(sc)
     result = passive_flexion.run(knee, sc, progress=progress, run_dir=run_dir)
     flexion_outputs.write_outputs(run_dir, flexion_outputs.collect(result), sc.name)
@@ -46,16 +40,7 @@ def main(path: Path = HERE / "knee_passive_flexion.yaml", run: str | None = None
 
 
 def cli(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("scenario", nargs="?", type=Path, default=HERE / "knee_passive_flexion.yaml")
-    ap.add_argument("--run", default=None, help="run folder name (default: a timestamp)")
-    args = ap.parse_args(argv)
-    try:
-        main(args.scenario, args.run)
-    except KneeexuError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    return study.cli(main, HERE / "knee_passive_flexion.yaml", __doc__.splitlines()[0], argv)
 
 
 if __name__ == "__main__":
