@@ -178,12 +178,11 @@ def _convert(tp, raw: Any, meta: dict, ctx: _Ctx, key: str):
             return None
         if len(args) == 1:
             return _convert(args[0], raw, meta, ctx, key)
-        errors = []
         for a in args:
             try:
                 return _convert(a, raw, meta, ctx, key)
-            except InputError as exc:
-                errors.append(exc)
+            except InputError:
+                continue
         _fail(ctx, key, "wrong type", " or ".join(_type_name(a) for a in args), raw)
     if raw is None:
         _fail(ctx, key, "a value is required here", _type_name(tp))
