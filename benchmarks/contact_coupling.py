@@ -15,11 +15,11 @@ Couplings (same process, runs interleaved, medians of ``--runs``, default 3):
 Ratios are loads / this row. Compile time is excluded (one warm-up run per coupling first).
 ``max |Δy|``: the largest difference of a body's final height from the loads run [mm].
 
-A second table (``--newton-n``, default 100; 0 skips it) repeats the batched coupling with two
-other Newton settings — Exudyn's modified Newton keeps a Jacobian over many steps, so with a
-cheap analytic contact Jacobian fewer iterations may pay: ``jac/step`` updates the Jacobian
-every step (``modifiedNewtonJacUpdatePerStep``), ``maxmod3`` allows 3 modified iterations
-before a Jacobian update instead of 8 (``maxModifiedNewtonIterations``).
+A second table (``--newton-n``, default 100; 0 skips it) repeats the batched coupling with other
+Newton settings than the builder's (``maxModifiedNewtonIterations`` 3, see
+kneeexu/build/solver.py): ``maxmod8`` is Exudyn's default 8 (the builder's before issue 3),
+``jac/step`` updates the Jacobian every step (``modifiedNewtonJacUpdatePerStep``), ``maxmod1``
+allows 1 modified iteration before a Jacobian update.
 
 Run: ``python benchmarks/contact_coupling.py [--n 1 10 100] [--runs 3] [--end 0.2]``.
 """
@@ -93,8 +93,9 @@ def model(n: int, seed: int = 7):
     return KneeParts(bodies=tuple(bodies), contact_pairs=tuple(pairs)), {"wedge": contact}
 
 
-NEWTON_VARIANTS = {"jac/step": {"modifiedNewtonJacUpdatePerStep": True},
-                   "maxmod3": {"maxModifiedNewtonIterations": 3}}
+NEWTON_VARIANTS = {"maxmod8": {"maxModifiedNewtonIterations": 8},
+                   "jac/step": {"modifiedNewtonJacUpdatePerStep": True},
+                   "maxmod1": {"maxModifiedNewtonIterations": 1}}
 
 
 def run_once(n: int, coupling: str, end_time: float, newton: dict | None = None):

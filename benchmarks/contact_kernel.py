@@ -7,6 +7,10 @@ on, for every contact mode, on
   (b) the real Lenhart 2015 knee: the tibial cartilage's vertices against the SDF of the femoral
       articulating surface (subchondral bone offset 2 mm along its vertex normals), both bodies
       in the imaging pose;
+  (c) the batched coupling's hot path: 100 fifty-point wedge undersides (element mode, the
+      meniscus Hertz law) on a slab, as in benchmarks/contact_coupling.py, all in one
+      ``evaluate_pairs`` call: µs per pair with the Jacobian off and on, the slab fixed (its
+      rows and columns skipped, as in the coupling) or moving;
 plus the SDF build time (cold) and load time (cached), and the JIT compile times (an empty numba
 cache, so they are the cold-start figures).
 
@@ -88,6 +92,44 @@ def run_case(title, sdf, pts, nrm, area, labels, pose_a, pose_b, vel_a, vel_b, r
               f"{t_eval * 1e3:.4f} ms")
 
 
+def run_pairs_case(repeat):
+    """(c): every wedge 0.05 mm into the slab, sliding at 2 mm/s and turning slowly."""
+    from contact_coupling import model  # the coupling benchmark's wedges (same folder)
+
+    parts, contacts = model(100)
+    mc = contacts["wedge"]
+    n = len(parts.bodies) - 1
+    pos = np.array([b.position for b in parts.bodies], dtype=float)
+    pos[1:, 1] -= 0.02 + 0.05  # from 0.02 mm above the slab to 0.05 mm into it
+    rot = np.tile(I3, (n + 1, 1, 1))
+    vel = np.zeros((n + 1, 3))
+    vel[1:] = (2.0, -1.0, 0.5)
+    omega = np.zeros((n + 1, 3))
+    omega[1:] = (0.05, 0.1, -0.05)
+    args = mc.kernel_args((Z3, I3), (Z3, I3), (Z3, Z3), (Z3, Z3))
+    npts = n * len(mc.points)
+    print(f"\n== (c) {n} wedge pairs of {len(mc.points)} points (element mode) in one "
+          f"evaluate_pairs call, SDF grid {mc.sdf.shape} at {mc.sdf.spacing} mm")
+    print(f"{'slab':<10}{'jac':<5}{'active':>7}{'µs per pair':>13}")
+    for slab_moves in (False, True):
+        tables = K.pair_tables([args] * n, [0] * n, list(range(1, n + 1)), [slab_moves] * n,
+                               [True] * n)
+        work = K.make_workspace(1, 1)
+        out = (np.empty((n, 12)), np.empty(npts), np.empty(npts), np.empty((npts, 3)),
+               np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 12, 12)), np.empty((n, 12, 12)))
+        for jac in (False, True):
+            def call():
+                K.evaluate_pairs(*tables, pos, rot, vel, omega, jac, work, *out)
+            call()
+            one = mc.evaluate((pos[0], rot[0]), (pos[1], rot[1]), (vel[0], omega[0]),
+                              (vel[1], omega[1]), jac)
+            assert np.array_equal(out[0][0], np.concatenate(
+                [one.force_a, one.torque_a, one.force_b, one.torque_b]))
+            t = median_seconds(call, max(repeat // 10, 5))
+            print(f"{'moving' if slab_moves else 'fixed':<10}{'on' if jac else 'off':<5}"
+                  f"{np.count_nonzero(out[1]):>7}{t / n * 1e6:>13.2f}")
+
+
 def timed_sdf(mesh, label):
     cold = build_sdf(mesh)
     warm = build_sdf(mesh)
@@ -147,6 +189,8 @@ def main():
     # Imaging pose (identity, see the module docstring); tibia approaching at 10 mm/s along +y.
     run_case("(b) Lenhart tibial cartilage vs femoral SDF, imaging pose", sdf, pts, nrm, area,
              labels, (Z3, I3), (Z3, I3), (Z3, Z3), (np.array([0.0, 10.0, 0.0]), Z3), opt.repeat)
+
+    run_pairs_case(opt.repeat)
 
 
 if __name__ == "__main__":

@@ -27,8 +27,8 @@ from __future__ import annotations
 import exudyn as exu
 import numpy as np
 from exudyn import itemInterface as eii
-from numba import typed
 
+from ..contact import kernel
 from ..contact.mesh_contact import MeshContact
 from ..errors import InputError
 from ..knee_parts import MeshContactPairSpec
@@ -199,34 +199,37 @@ class ContactBatch:
         return self.object
 
     def _pack_mesh(self, contacts, pa, pb):
-        """The arguments of :func:`contact_batch_kernel.evaluate_mesh_pairs` after the
-        states, from each contact's public ``kernel_args`` (the kernel's positional arguments:
-        grid values, origin, 1/h, band, points, normals, areas, labels, n_regions, 4 poses,
-        4 velocities, mode, k, n, B_max, d_max, K per point, c_ef, want_jac)."""
+        """What :func:`kneeexu.contact.kernel.evaluate_pairs` needs besides the body states,
+        from each contact's public ``kernel_args`` (the kernel's positional arguments), and its
+        output and work buffers, allocated once here: an evaluation allocates nothing per pair.
+        """
         zero, eye = np.zeros(3), np.eye(3)
         args = [c.kernel_args((zero, eye), (zero, eye), (zero, zero), (zero, zero))
                 for c in contacts]
-        grids = typed.List()
-        for a in args:
-            grids.append(a[0])
-        if not args:  # numba cannot type an empty list: one dummy grid, never indexed
-            grids.append(np.zeros((2, 2, 2), dtype=np.float32))
-        offsets = np.concatenate([[0], np.cumsum([len(a[4]) for a in args])]).astype(np.int64)
+        # A fixed body (ObjectGround, offset < 0) gets no force: the kernel skips its Jacobian
+        # rows and columns (half of every femoral contact's).
+        tables = kernel.pair_tables(args, pa, pb, self._offset[pa] >= 0, self._offset[pb] >= 0)
+        offsets = tables[3]
         self._point_offsets = offsets
-        self._pressure = np.zeros(int(offsets[-1]))
+        n_points = int(offsets[-1])
+        n_regions = sum(int(a[8]) for a in args)
+        self._pressure = np.zeros(n_points)
+        max_patch = max((len(a[4]) for a in args if a[17] == kernel.PATCH), default=1)
+        work = kernel.make_workspace(max_patch, max((int(a[8]) for a in args), default=1))
+        # Kernel outputs this coupling does not use (penetration, point forces, region forces
+        # and centres), written and overwritten in place.
+        self._unused = (np.empty(n_points), np.empty((n_points, 3)), np.empty((n_regions, 3)),
+                        np.empty((n_regions, 3)))
+        return tables, work
 
-        def cat(j, width, dtype=np.float64):
-            if not args:
-                return np.zeros((0,) + width, dtype=dtype)
-            return np.ascontiguousarray(np.concatenate([a[j] for a in args]), dtype=dtype)
-
-        def each(j, dtype=np.float64):
-            return np.array([a[j] for a in args], dtype=dtype)
-
-        origins = np.ascontiguousarray(np.array([a[1] for a in args]).reshape(-1, 3))
-        return (pa, pb, grids, origins, each(2), each(3), offsets, cat(4, (3,)), cat(5, (3,)),
-                cat(6, ()), cat(7, (), np.int64), each(8, np.int64), each(17, np.int64),
-                each(18), each(19), each(20), each(21), cat(22, ()), each(23))
+    def _evaluate_mesh(self, want_jac, wrench, jac, jacv):
+        tables, work = self._mesh_args
+        pen, pforce, rforce, rcentre = self._unused
+        grid, pair_int, pair_float, offsets, points, normals, areas, labels, kef = tables
+        kernel.evaluate_pairs(grid, pair_int, pair_float, offsets, points, normals, areas,
+                              labels, kef, self._pos, self._rot, self._vel, self._omega,
+                              bool(want_jac), work, wrench, pen, self._pressure, pforce, rforce,
+                              rcentre, jac, jacv)
 
     def add_sensors(self, mbs, handles_by_pair: dict[str, ContactHandle]) -> None:
         """One SensorUserFunction with every pair's wrench (12 values per pair); each pair's
@@ -254,6 +257,12 @@ class ContactBatch:
         nm = len(self._mesh)
         wrench = np.empty((npairs, 12))
         jac = jacv = None
+        if nm == npairs:
+            # Only mesh pairs (the usual case): the kernel writes every output in place.
+            jac = np.empty((npairs, 12, 12)) if want_jac else np.empty((0, 12, 12))
+            jacv = np.empty((npairs, 12, 12)) if want_jac else np.empty((0, 12, 12))
+            self._evaluate_mesh(want_jac, wrench, jac, jacv)
+            return (wrench, jac, jacv) if want_jac else wrench
         if want_jac:
             jac = np.zeros((npairs, 12, 12))
             jacv = np.zeros((npairs, 12, 12))
@@ -261,8 +270,7 @@ class ContactBatch:
             w = np.empty((nm, 12))
             jm = np.empty((nm, 12, 12)) if want_jac else np.empty((0, 12, 12))
             jv = np.empty((nm, 12, 12)) if want_jac else np.empty((0, 12, 12))
-            K.evaluate_mesh_pairs(self._pos, self._rot, self._vel, self._omega,
-                                  *self._mesh_args, bool(want_jac), w, jm, jv, self._pressure)
+            self._evaluate_mesh(want_jac, w, jm, jv)
             wrench[self._mesh] = w
             if want_jac:
                 jac[self._mesh] = jm

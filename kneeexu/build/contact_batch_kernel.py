@@ -19,9 +19,9 @@ tests/build/test_contact_batch.py:
 * ObjectGenericODE2 puts the user force on the right-hand side and wants the Jacobian of the
   left-hand side: J = −f_q·∂f/∂q − f_v·∂f/∂q̇ (f_q, f_v Exudyn's factors fODE2, fODE2_t).
 
-Pairs are the kernel's mesh contacts (:func:`kneeexu.contact.kernel.evaluate_kernel`), their
-grids in a numba typed List (grids differ in shape) and their per-point arrays concatenated
-with offsets.
+The mesh contacts themselves are evaluated, all pairs in one compiled call, by
+:func:`kneeexu.contact.kernel.evaluate_pairs` (their grids flattened into one array, their
+per-point arrays concatenated with offsets).
 """
 
 from __future__ import annotations
@@ -29,7 +29,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..contact.kernel import evaluate_kernel
 from .contact_loads import _rotation_ep
 
 
@@ -59,34 +58,6 @@ def body_states(q, q_t, ref, offset, fixed_pos, fixed_rot, pos, rot, vel, omega)
         omega[b, 0] = 2.0 * (-e1 * d0 + e0 * d1 - e3 * d2 + e2 * d3)
         omega[b, 1] = 2.0 * (-e2 * d0 + e3 * d1 + e0 * d2 - e1 * d3)
         omega[b, 2] = 2.0 * (-e3 * d0 - e2 * d1 + e1 * d2 + e0 * d3)
-
-
-@njit(cache=True)
-def evaluate_mesh_pairs(pos, rot, vel, omega, pair_a, pair_b, grids, origins, inv_h, bands,
-                        offsets, points, normals, areas, labels, n_regions, modes, k, expo,
-                        bmax, dmax, kef, cef, want_jac, wrench, jac, jacv, pressure):
-    """Every mesh pair i (body ``pair_a[i]`` carries the SDF ``grids[i]``, body ``pair_b[i]``
-    the points ``offsets[i]:offsets[i+1]`` of the concatenated arrays) by the contact kernel.
-
-    Writes ``wrench[i]`` (F_A, T_A, F_B, T_B), with ``want_jac`` ``jac[i]`` and ``jacv[i]``
-    (12, 12), and the per-point ``pressure`` [MPa] (concatenated like the points)."""
-    for i in range(pair_a.shape[0]):
-        a, b = pair_a[i], pair_b[i]
-        s, e = offsets[i], offsets[i + 1]
-        out = evaluate_kernel(grids[i], origins[i], inv_h[i], bands[i], points[s:e],
-                              normals[s:e], areas[s:e], labels[s:e], n_regions[i],
-                              pos[a], rot[a], pos[b], rot[b], vel[a], omega[a], vel[b],
-                              omega[b], modes[i], k[i], expo[i], bmax[i], dmax[i], kef[s:e],
-                              cef[i], want_jac)
-        for c in range(12):
-            wrench[i, c] = out[0][c]
-        for j in range(e - s):
-            pressure[s + j] = out[2][j]
-        if want_jac:
-            for r in range(12):
-                for c in range(12):
-                    jac[i, r, c] = out[6][r, c]
-                    jacv[i, r, c] = out[7][r, c]
 
 
 @njit(cache=True)

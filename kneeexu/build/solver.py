@@ -1,8 +1,9 @@
 """Solver settings that suit the knee model, and a dynamic run that retries with smaller steps.
 
 Settings follow the measured recipe (docs/exudyn-notes.md): generalized-α with spectral radius
-0.7–0.8, modified Newton, EigenSparse, relative Newton tolerance 1e-6 and an absolute tolerance
-in the mm–N system, solution files off, sensors stored in memory.
+0.7–0.8, modified Newton with an early Jacobian update (DEFAULT_MAX_MODIFIED_NEWTON_ITERATIONS),
+EigenSparse, relative Newton tolerance 1e-6 and an absolute tolerance in the mm–N system,
+solution files off, sensors stored in memory.
 """
 
 from __future__ import annotations
@@ -26,6 +27,32 @@ OVT = exu.OutputVariableType
 # force that matters; in the 30-ligament benchmark iterations per step were the same from 1e-8
 # to 1e-4 (the relative tolerance decides), and 1e-3 began to move the trajectory.
 DEFAULT_NEWTON_ABS_TOL = 1e-6
+
+# Modified Newton: Exudyn keeps a Jacobian across steps and updates it once a step's iteration
+# count passes maxModifiedNewtonIterations (or convergence is poor: contraction > 0.5 from the
+# third iteration on). With Exudyn's 8 a step runs up to 9 iterations on a Jacobian from many
+# steps before; with 3 the Jacobian is renewed after 4 iterations that have not converged.
+# Measured, same (shared, noisy) machine, medians, after the contact kernel's speed-up (issue 3):
+#   benchmarks/contact_coupling.py, 100 wedge pairs, batched analytic contact Jacobian, 0.2 s:
+#     8: 3,150-4,030 µs/step at 8.6 iterations/step and 8 Jacobians; 3: 1,530-2,060 µs/step,
+#     3.4 it/step, 25 Jacobians; 2: 1,660-2,180 (3.2 it/step, 36 Jacobians); 1: 1,330-1,960;
+#     0: 2,650; a Jacobian every step (modifiedNewtonJacUpdatePerStep): 1,650-2,060 at
+#     1.3 it/step.
+#     A residual costs ~0.4 ms there and a Jacobian ~1 ms, so fewer iterations pay while
+#     Jacobians stay rarer than one per step. A contraction limit of 0.3 or 0.8 changed nothing.
+#   default knee, passive flexion (batched): the tests' short run (0.4 s, tolerance 1e-4)
+#     takes 2.3-2.6 s with 8, 3 or 2 alike (at 1e-6 all stop at t = 0.20 s at h = 1 ms and
+#     finish at 0.5 ms, 5.7-5.9 s); benchmarks/knee_passive_flexion.py gave 7.7 ms/step with 8
+#     and 8.0-8.5 with 3 over runs that stop at different times (t = 0.59, 0.66 s). There a
+#     Jacobian costs ~2.4 ms (meniscus bushings, factorisation) and most updates come from the
+#     contraction test, so this count hardly matters.
+#   1 is not robust: on tests/build/test_solver.py's violent stiff drop it fails at every step
+#     tried (near-full-Newton overshoots trip Exudyn's contraction restarts), where 2, 3 and 8
+#     fail at 50 ms and recover at 25 ms alike. Of 2 and 3, 3 needs fewer Jacobians, which
+#     matters where one is dear (the knee, the loads coupling's numerical Jacobian).
+# All converge to the same Newton tolerance: in the benchmark the final positions of the
+# settings differ by <= 2e-9 mm, as much as each differs from full Newton at 1e-9.
+DEFAULT_MAX_MODIFIED_NEWTON_ITERATIONS = 3
 
 
 class SimulationFailed(KneeexuError):
@@ -65,7 +92,9 @@ def solver_settings(end_time: float, step: float, *, spectral_radius: float = 0.
                     newton_rel_tol: float = 1e-6, newton_abs_tol: float = DEFAULT_NEWTON_ABS_TOL,
                     record_period: float | None = None, min_step: float | None = None,
                     loads_jacobian: int = 2, adaptive_step: bool = True,
-                    start_time: float = 0.0) -> exu.SimulationSettings:
+                    start_time: float = 0.0,
+                    max_modified_newton_iterations: int = DEFAULT_MAX_MODIFIED_NEWTON_ITERATIONS,
+                    jacobian_update_per_step: bool = False) -> exu.SimulationSettings:
     """Exudyn settings for a generalized-α run from ``start_time`` to ``end_time`` [s] with
     maximum step ``step`` [s].
 
@@ -73,6 +102,10 @@ def solver_settings(end_time: float, step: float, *, spectral_radius: float = 0.
     solver's own adaptive reduction may reach (default step/64) before it gives up.
     loads_jacobian: ``timeIntegration.computeLoadsJacobian`` — 2 (default) differentiates
     user-function loads such as mesh contact w.r.t. coordinates and velocities; 0 ignores them.
+    max_modified_newton_iterations: ``newton.maxModifiedNewtonIterations``, Newton iterations
+    past which the Jacobian is updated (see DEFAULT_MAX_MODIFIED_NEWTON_ITERATIONS for why 3;
+    Exudyn's own default is 8). jacobian_update_per_step:
+    ``newton.modifiedNewtonJacUpdatePerStep``, a new Jacobian at every step (slower here).
     """
     span = end_time - start_time
     if not (step > 0 and span > 0):
@@ -89,6 +122,12 @@ def solver_settings(end_time: float, step: float, *, spectral_radius: float = 0.
     if loads_jacobian not in (0, 1, 2):
         raise InputError("computeLoadsJacobian is 0, 1 or 2", key="loads_jacobian",
                          got=loads_jacobian)
+    if not (isinstance(max_modified_newton_iterations, (int, np.integer))
+            and not isinstance(max_modified_newton_iterations, bool)
+            and max_modified_newton_iterations >= 0):
+        raise InputError("maxModifiedNewtonIterations is a whole number >= 0",
+                         key="max_modified_newton_iterations",
+                         got=max_modified_newton_iterations)
     ss = exu.SimulationSettings()
     ti = ss.timeIntegration
     ti.startTime = float(start_time)
@@ -96,6 +135,8 @@ def solver_settings(end_time: float, step: float, *, spectral_radius: float = 0.
     ti.numberOfSteps = n_steps
     ti.generalizedAlpha.spectralRadius = float(spectral_radius)
     ti.newton.useModifiedNewton = True
+    ti.newton.maxModifiedNewtonIterations = int(max_modified_newton_iterations)
+    ti.newton.modifiedNewtonJacUpdatePerStep = bool(jacobian_update_per_step)
     ti.newton.relativeTolerance = float(newton_rel_tol)
     ti.newton.absoluteTolerance = float(newton_abs_tol)
     ti.adaptiveStep = bool(adaptive_step)

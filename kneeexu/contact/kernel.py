@@ -34,6 +34,30 @@ derivatives give the rotation of the normal, and δ̇'s dependence on the pose i
 where the computation itself is not differentiable: a point entering or leaving contact, the F ≥ 0
 clamp, the grid-cell boundaries, and in PATCH mode a change of the deepest point. Nothing is
 neglected because the normal's rotation is not small: 7–30 % of the largest entry in the tests.
+
+How the Jacobians are summed (element and elastic-foundation modes): each column block of a
+point's force derivative is a 3×3 matrix of that point times −I, [r]× or a constant, e.g.
+∂f/∂u_B = K + (a⊗G)[ω_A]× and ∂f/∂θ_B = −K[ρ]× + a⊗((G×(ω_B−ω_A))×ρ), with ρ = x − p_B,
+a = F_δ̇·n, K = (F/|G|)(I − nnᵀ)H_g − n⊗((F/|G|)H_g n + F_δ G) − a⊗(H_g v_rel) and H_g the global
+Hessian. The kernel sums 13 such 3×3 products over the points (``_SK``…``_FR``) and forms the
+12×12 blocks once per pair; torques about p_A follow from those about p_B through the constant
+lever p_B − p_A, and ∂/∂u_A = −∂/∂u_B (a common translation changes nothing). It is the same
+derivative as differentiating each point's wrench column by column, regrouped (the tests compare
+it with the numpy reference, which works column by column, and with finite differences), at
+about a quarter of the time for the benchmarks' 50-point pairs. Patch mode sums the derivatives
+of each region's centroid and normal sum the same way (``_PL``…``_PYGR``).
+
+Fixed bodies (``moving_a`` / ``moving_b`` False in :func:`pair_tables`): the rows and columns of
+a body that does not move are not computed and stay zero; no coupling uses them (e.g. the
+femur's, in every femoral contact).
+
+Calls: :func:`evaluate_pairs` evaluates any number of pairs in one compiled loop, writing into
+caller-owned outputs and work buffers (:func:`make_workspace`), so the batched coupling allocates
+nothing per residual. It takes whole arrays plus offsets: a non-inlined numba call costs ~15 ns
+per array *view* it is passed (reference counting), ~0.8 µs per pair for one call per pair with
+sliced arguments. :func:`evaluate_kernel` (one pair, allocating) keeps the original interface.
+Element and elastic-foundation modes need no per-point buffer: lookup, force and Jacobian sums
+happen in one pass over the points; patch mode keeps its penetrating points for the region pass.
 """
 
 from __future__ import annotations
@@ -46,12 +70,12 @@ MODES = {"patch": PATCH, "element": ELEMENT, "elastic_foundation": ELASTIC_FOUND
 
 
 @njit(cache=True, fastmath=False, inline="always")
-def _trilinear(values, origin, inv_h, band, x, y, z):
-    """(d, gx, gy, gz, hxy, hxz, hyz) at (x, y, z); see sdf.trilinear_numpy (same operations)."""
-    nx, ny, nz = values.shape
-    fx = (x - origin[0]) * inv_h
-    fy = (y - origin[1]) * inv_h
-    fz = (z - origin[2]) * inv_h
+def _trilinear(values, start, nx, ny, nz, o0, o1, o2, inv_h, band, x, y, z):
+    """(d, gx, gy, gz, hxy, hxz, hyz) at (x, y, z) of the grid ``values[start:]`` (flat, C order,
+    shape (nx, ny, nz), origin o); see sdf.trilinear_numpy (same operations)."""
+    fx = (x - o0) * inv_h
+    fy = (y - o1) * inv_h
+    fz = (z - o2) * inv_h
     if not (fx >= 0.0 and fx <= nx - 1 and fy >= 0.0 and fy <= ny - 1
             and fz >= 0.0 and fz <= nz - 1):
         return band, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
@@ -59,14 +83,16 @@ def _trilinear(values, origin, inv_h, band, x, y, z):
     j = min(int(np.floor(fy)), ny - 2)
     k = min(int(np.floor(fz)), nz - 2)
     tx, ty, tz = fx - i, fy - j, fz - k
-    c000 = np.float64(values[i, j, k])
-    c001 = np.float64(values[i, j, k + 1])
-    c010 = np.float64(values[i, j + 1, k])
-    c011 = np.float64(values[i, j + 1, k + 1])
-    c100 = np.float64(values[i + 1, j, k])
-    c101 = np.float64(values[i + 1, j, k + 1])
-    c110 = np.float64(values[i + 1, j + 1, k])
-    c111 = np.float64(values[i + 1, j + 1, k + 1])
+    c000_ = start + (i * ny + j) * nz + k
+    c100_ = c000_ + ny * nz
+    c000 = np.float64(values[c000_])
+    c001 = np.float64(values[c000_ + 1])
+    c010 = np.float64(values[c000_ + nz])
+    c011 = np.float64(values[c000_ + nz + 1])
+    c100 = np.float64(values[c100_])
+    c101 = np.float64(values[c100_ + 1])
+    c110 = np.float64(values[c100_ + nz])
+    c111 = np.float64(values[c100_ + nz + 1])
     e00 = c100 - c000
     e10 = c110 - c010
     e01 = c101 - c001
@@ -91,8 +117,11 @@ def _trilinear(values, origin, inv_h, band, x, y, z):
 
 
 @njit(cache=True, fastmath=False, inline="always")
-def _hertz(delta, rate, k, expo, bmax, dmax):
-    """(F [N], dF/dδ [N/mm], dF/dδ̇ [N·s/mm]) of kδⁿ + B(δ)δ̇, δ > 0; zeros where clamped."""
+def _hertz(delta, rate, k, expo, bmax, dmax, want_slope):
+    """(F [N], dF/dδ [N/mm], dF/dδ̇ [N·s/mm]) of kδⁿ + B(δ)δ̇, δ > 0; zeros where clamped.
+
+    dF/dδ only with ``want_slope`` (else 0): its δ^(n−1) is a second pow that a force-only
+    call does not need."""
     s = delta / dmax
     if s >= 1.0:
         step, dstep = 1.0, 0.0
@@ -101,6 +130,8 @@ def _hertz(delta, rate, k, expo, bmax, dmax):
     f = k * delta ** expo + bmax * step * rate
     if f <= 0.0:
         return 0.0, 0.0, 0.0
+    if not want_slope:
+        return f, 0.0, bmax * step
     return f, k * expo * delta ** (expo - 1.0) + bmax * dstep * rate, bmax * step
 
 
@@ -118,88 +149,278 @@ def _foundation(delta, rate, area, kef, cef, dmax):
     return area * p, area * (kef + cef * dstep * rate), area * cef * step
 
 
-# Explicit signatures on the helpers called with constant arguments: otherwise numba compiles one
-# copy per literal value (seconds of extra cold-start time).
+# Work-buffer layout (make_workspace). Patch mode packs a pair's penetrating, facing points into
+# rows of ``pt``: x (3), G (3), n (3), v_rel (3), (hxy, hxz, hyz), |G|, δ, δ̇.
+_X, _G, _N, _VR, _H, _GN, _DEL, _RATE = 0, 3, 6, 9, 12, 15, 16, 17
+_PT_COLS = 18
+# Per-region scalars ``reg`` (patch mode; the first column also in the other modes): weight
+# (Σδ; ΣF outside patch mode), normal sum (3), deepest δ and its δ̇, F, dF/dδ, dF/dδ̇, |normal sum|.
+_RW, _RN, _RDEL, _RRATE, _RF, _RFD, _RFR, _RNN = 0, 1, 4, 5, 6, 7, 8, 9
+_REG_COLS = 10
+# 3×3 point sums of the element / elastic-foundation Jacobian (module docstring), ρ = x − p_B,
+# a = F_δ̇·n, q = ρ×a, w = ω_B − ω_A: ΣK, ΣK[ρ]×, Σ[ρ]×K, Σ[ρ]×K[ρ]×, Σa⊗G, Σq⊗G,
+# Σa⊗(v_rel×G), Σq⊗(v_rel×G), Σa⊗((G×w)×ρ), Σq⊗((G×w)×ρ), Σa⊗(G×ρ), Σq⊗(G×ρ), Σf⊗ρ.
+(_SK, _SKR, _SRK, _SRKR, _AG, _BG, _AVG, _BVG, _AWR, _BWR, _AGR, _BGR, _FR) = range(13)
+_N_SUMS = 13
+# 3×3 sums per patch region (L = (δ/|G|)(I − nnᵀ)H_g, y = x − c_r): ΣL, ΣL[ρ]×, Σn⊗G,
+# Σn⊗(G×ρ), Σy⊗G, Σy⊗(G×ρ); with the vectors Σδn, Σδρ (``pvecs``).
+_PL, _PLR, _PNG, _PNGR, _PYG, _PYGR = range(6)
+_N_PSUMS = 6
+
+# One row per pair in :func:`evaluate_pairs`' tables (built by :func:`pair_tables`).
+# ``pair_int``: body index of A and B (into pos/rot/vel/omega), whether each moves (0/1), mode,
+# number of regions, start of A's grid in the flat ``grid`` and its shape.
+_TA, _TB, _TMA, _TMB, _TMODE, _TNREG, _TSTART, _TNX, _TNY, _TNZ = range(10)
+_INT_COLS = 10
+# ``pair_float``: grid origin (3) [mm], 1/spacing [1/mm], band [mm]; k, n, B_max, d_max, c_ef.
+_TO, _TIH, _TBAND, _TK, _TEXP, _TBMAX, _TDMAX, _TCEF = 0, 3, 4, 5, 6, 7, 8, 9
+_FLOAT_COLS = 10
+
+# Explicit signatures: one compiled copy each (no retyping for literal arguments, which would
+# compile a helper again: seconds of cold-start time), and cheap calls (whole arrays, no views).
 _M = "float64[:, ::1]"
-_V = "float64[::1]"
+_M3 = "float64[:, :, ::1]"
+_M4 = "float64[:, :, :, ::1]"
+_I = "int64[::1]"
 
 
-@njit(f"void({_M}, int64, float64, float64, float64, float64)", cache=True, fastmath=False)
-def _skew_into(out, col, v0, v1, v2, sign):
-    """out[:, col:col+3] += sign·[v]× (the matrix of v × ·)."""
-    out[0, col + 1] += -sign * v2
-    out[0, col + 2] += sign * v1
-    out[1, col + 0] += sign * v2
-    out[1, col + 2] += -sign * v0
-    out[2, col + 0] += -sign * v1
-    out[2, col + 1] += sign * v0
+@njit(cache=True)
+def make_workspace(max_patch_points, max_regions):
+    """Work buffers for :func:`evaluate_pairs`: enough for any pair with at most
+    ``max_patch_points`` points if it is in patch mode (other modes need none per point) and
+    ``max_regions`` regions. One tuple, reusable for any number of calls and pairs."""
+    p = max(max_patch_points, 1)
+    r = max(max_regions, 1)
+    return (np.empty((p, _PT_COLS)), np.empty(p, dtype=np.int64), np.empty((r, _REG_COLS)),
+            np.empty(r, dtype=np.int64), np.empty((r, _N_PSUMS, 3, 3)), np.empty((r, 6)),
+            np.empty((_N_SUMS, 3, 3)), np.empty((8, 3, 3)), np.empty((8, 3, 12)),
+            np.empty((2, 12)))
 
 
-@njit(f"void(float64, float64, float64, {_M}, {_M}, int64, float64)", cache=True,
+@njit(f"void({_M}, float64, float64, float64, {_M})", cache=True, fastmath=False)
+def _times_skew(m, v0, v1, v2, out):
+    """out = m·[v]× (row i: m_i × v); out may be m."""
+    for i in range(3):
+        a0, a1, a2 = m[i, 0], m[i, 1], m[i, 2]
+        out[i, 0] = a1 * v2 - a2 * v1
+        out[i, 1] = a2 * v0 - a0 * v2
+        out[i, 2] = a0 * v1 - a1 * v0
+
+
+@njit(f"void(float64, float64, float64, {_M}, {_M})", cache=True, fastmath=False)
+def _skew_times(v0, v1, v2, m, out):
+    """out = [v]×·m (column j: v × m_j); out may be m."""
+    for j in range(3):
+        a0, a1, a2 = m[0, j], m[1, j], m[2, j]
+        out[0, j] = v1 * a2 - v2 * a1
+        out[1, j] = v2 * a0 - v0 * a2
+        out[2, j] = v0 * a1 - v1 * a0
+
+
+@njit(f"void({_M}, float64, float64, float64, float64)", cache=True, fastmath=False)
+def _add_skew(m, v0, v1, v2, sign):
+    """m += sign·[v]×."""
+    m[0, 1] -= sign * v2
+    m[0, 2] += sign * v1
+    m[1, 0] += sign * v2
+    m[1, 2] -= sign * v0
+    m[2, 0] -= sign * v1
+    m[2, 1] += sign * v0
+
+
+@njit(f"void({_M3}, int64, float64, float64, float64, float64, float64, float64)", cache=True,
       fastmath=False)
-def _cross_rows(v0, v1, v2, m, out, row, sign):
-    """out[row:row+3, :] += sign·(v × m) column by column (= sign·[v]× m)."""
-    for c in range(m.shape[1]):
-        out[row + 0, c] += sign * (v1 * m[2, c] - v2 * m[1, c])
-        out[row + 1, c] += sign * (v2 * m[0, c] - v0 * m[2, c])
-        out[row + 2, c] += sign * (v0 * m[1, c] - v1 * m[0, c])
+def _add_outer(sums, s, a0, a1, a2, c0, c1, c2):
+    """sums[s] += a⊗c."""
+    sums[s, 0, 0] += a0 * c0
+    sums[s, 0, 1] += a0 * c1
+    sums[s, 0, 2] += a0 * c2
+    sums[s, 1, 0] += a1 * c0
+    sums[s, 1, 1] += a1 * c1
+    sums[s, 1, 2] += a1 * c2
+    sums[s, 2, 0] += a2 * c0
+    sums[s, 2, 1] += a2 * c1
+    sums[s, 2, 2] += a2 * c2
 
 
-@njit(cache=True, fastmath=False)
-def _point_derivs(x, pa, pb, Ra, G, hm, vrel, wa, wb, dX, dG, ddelta, drate, dV, Hg):
-    """Pose derivatives (columns u_A, θ_A, u_B, θ_B) of one point's geometry.
+@njit(f"void({_M3}, {_M3}, {_M3}, int64, boolean, boolean, " + ", ".join(["float64"] * 22)
+      + ")", cache=True, fastmath=False)
+def _point_sums(sums, scr, rot, a, moving_a, moving_b, F, Fd, Fr, gn, n0, n1, n2, G0, G1, G2,
+                v0, v1, v2, hxy, hxz, hyz, b0, b1, b2, w0, w1, w2):
+    """Add one point's terms to the element-mode Jacobian sums (``_SK``…``_FR``).
 
-    dX (3,12): R_A·dx_A/dq, i.e. the change of the point relative to A, in global;
-    dG (3,12): of the global gradient G; ddelta (12,): of δ; drate (12,): of δ̇ (velocities held).
-    dV (3,12) and Hg (3,3) are work arrays. Explicit loops, not ``@``: numba's matmul costs
-    seconds of compile time for 3×3 products.
+    Point force F·n (dF/dδ = Fd, dF/dδ̇ = Fr), gradient G (|G| = gn), v_rel, the field's mixed
+    second derivatives in A's frame (A's rotation ``rot[a]``), ρ = b = x − p_B, w = ω_B − ω_A.
+    Terms only a fixed body's columns need are skipped (v_rel×G: θ_A; (G×w)×ρ: θ_B).
+    ``scr[0:3]``: 3×3 work (H_g, K, K[ρ]×)."""
+    # H_g = R_A H R_Aᵀ (H: zero diagonal, off-diagonal hxy, hxz, hyz).
+    for i in range(3):
+        u0 = rot[a, i, 1] * hxy + rot[a, i, 2] * hxz
+        u1 = rot[a, i, 0] * hxy + rot[a, i, 2] * hyz
+        u2 = rot[a, i, 0] * hxz + rot[a, i, 1] * hyz
+        for j in range(3):
+            scr[0, i, j] = u0 * rot[a, j, 0] + u1 * rot[a, j, 1] + u2 * rot[a, j, 2]
+    cg = F / gn
+    a0, a1, a2 = Fr * n0, Fr * n1, Fr * n2
+    # e = (F/|G|)·H_g n + F_δ·G and h = H_g v_rel: K = (F/|G|)H_g − n⊗e − a⊗h.
+    e0 = cg * (scr[0, 0, 0] * n0 + scr[0, 0, 1] * n1 + scr[0, 0, 2] * n2) + Fd * G0
+    e1 = cg * (scr[0, 1, 0] * n0 + scr[0, 1, 1] * n1 + scr[0, 1, 2] * n2) + Fd * G1
+    e2 = cg * (scr[0, 2, 0] * n0 + scr[0, 2, 1] * n1 + scr[0, 2, 2] * n2) + Fd * G2
+    h0 = scr[0, 0, 0] * v0 + scr[0, 0, 1] * v1 + scr[0, 0, 2] * v2
+    h1 = scr[0, 1, 0] * v0 + scr[0, 1, 1] * v1 + scr[0, 1, 2] * v2
+    h2 = scr[0, 2, 0] * v0 + scr[0, 2, 1] * v1 + scr[0, 2, 2] * v2
+    for i in range(3):
+        ni = n0 if i == 0 else (n1 if i == 1 else n2)
+        ai = a0 if i == 0 else (a1 if i == 1 else a2)
+        k0 = cg * scr[0, i, 0] - ni * e0 - ai * h0
+        k1 = cg * scr[0, i, 1] - ni * e1 - ai * h1
+        k2 = cg * scr[0, i, 2] - ni * e2 - ai * h2
+        scr[1, i, 0], scr[1, i, 1], scr[1, i, 2] = k0, k1, k2
+        # K[ρ]×, row i = K_i × ρ
+        scr[2, i, 0] = k1 * b2 - k2 * b1
+        scr[2, i, 1] = k2 * b0 - k0 * b2
+        scr[2, i, 2] = k0 * b1 - k1 * b0
+    for j in range(3):
+        k0, k1, k2 = scr[1, 0, j], scr[1, 1, j], scr[1, 2, j]
+        sums[_SK, 0, j] += k0
+        sums[_SK, 1, j] += k1
+        sums[_SK, 2, j] += k2
+        sums[_SRK, 0, j] += b1 * k2 - b2 * k1  # [ρ]×K, column j = ρ × K_j
+        sums[_SRK, 1, j] += b2 * k0 - b0 * k2
+        sums[_SRK, 2, j] += b0 * k1 - b1 * k0
+        k0, k1, k2 = scr[2, 0, j], scr[2, 1, j], scr[2, 2, j]
+        sums[_SKR, 0, j] += k0
+        sums[_SKR, 1, j] += k1
+        sums[_SKR, 2, j] += k2
+        sums[_SRKR, 0, j] += b1 * k2 - b2 * k1
+        sums[_SRKR, 1, j] += b2 * k0 - b0 * k2
+        sums[_SRKR, 2, j] += b0 * k1 - b1 * k0
+    q0, q1, q2 = b1 * a2 - b2 * a1, b2 * a0 - b0 * a2, b0 * a1 - b1 * a0  # ρ × a
+    gr0, gr1, gr2 = G1 * b2 - G2 * b1, G2 * b0 - G0 * b2, G0 * b1 - G1 * b0  # G × ρ
+    _add_outer(sums, _AG, a0, a1, a2, G0, G1, G2)
+    _add_outer(sums, _BG, q0, q1, q2, G0, G1, G2)
+    _add_outer(sums, _AGR, a0, a1, a2, gr0, gr1, gr2)
+    _add_outer(sums, _BGR, q0, q1, q2, gr0, gr1, gr2)
+    _add_outer(sums, _FR, F * n0, F * n1, F * n2, b0, b1, b2)
+    if moving_a:
+        c0, c1, c2 = v1 * G2 - v2 * G1, v2 * G0 - v0 * G2, v0 * G1 - v1 * G0  # v_rel × G
+        _add_outer(sums, _AVG, a0, a1, a2, c0, c1, c2)
+        _add_outer(sums, _BVG, q0, q1, q2, c0, c1, c2)
+    if moving_b:
+        g0, g1, g2 = G1 * w2 - G2 * w1, G2 * w0 - G0 * w2, G0 * w1 - G1 * w0  # G × w
+        c0, c1, c2 = g1 * b2 - g2 * b1, g2 * b0 - g0 * b2, g0 * b1 - g1 * b0  # (G×w) × ρ
+        _add_outer(sums, _AWR, a0, a1, a2, c0, c1, c2)
+        _add_outer(sums, _BWR, q0, q1, q2, c0, c1, c2)
+
+
+@njit(f"void({_M3}, float64, float64, float64, float64, float64, float64, float64, float64, "
+      f"float64, float64, boolean, boolean, {_M3}, {_M3}, int64, {_M3})", cache=True,
+      fastmath=False)
+def _assemble_point_sums(sums, fr, fs0, fs1, fs2, d0, d1, d2, wa0, wa1, wa2, moving_a, moving_b,
+                         jac, jacv, p, scr):
+    """Pair ``p``'s 12×12 pose and velocity Jacobians ``jac[p]``, ``jacv[p]`` (zero on entry)
+    from the element-mode point sums; fs = Σf on B, fr = Σf·ρ, d = p_B − p_A, ω_A = wa. Writes
+    only the blocks of moving bodies.
+
+    Per column block: S = Σ∂f, R = Σ[ρ]×∂f (torque about p_B), Sv, Rv likewise for the velocity
+    columns; rows F_A = −S, T_A = −R − [d]×S + Σ[f]×∂r_a, F_B = S, T_B = R − Σ[f]×∂ρ (∂r_a, ∂ρ:
+    the change of the lever arms themselves).
     """
-    for a in range(3):
-        for c in range(12):
-            dX[a, c] = 0.0
-            dV[a, c] = 0.0
-        dX[a, a] = -1.0
-        dX[a, 6 + a] = 1.0
-    _skew_into(dX, 3, x[0] - pa[0], x[1] - pa[1], x[2] - pa[2], 1.0)
-    _skew_into(dX, 9, x[0] - pb[0], x[1] - pb[1], x[2] - pb[2], -1.0)
-    # Global Hessian R_A H R_Aᵀ of the trilinear field (H has a zero diagonal in A's frame).
-    for a in range(3):
-        for b in range(3):
-            Hg[a, b] = (hm[0] * (Ra[a, 0] * Ra[b, 1] + Ra[a, 1] * Ra[b, 0])
-                        + hm[1] * (Ra[a, 0] * Ra[b, 2] + Ra[a, 2] * Ra[b, 0])
-                        + hm[2] * (Ra[a, 1] * Ra[b, 2] + Ra[a, 2] * Ra[b, 1]))
-    for a in range(3):
-        for c in range(12):
-            dG[a, c] = Hg[a, 0] * dX[0, c] + Hg[a, 1] * dX[1, c] + Hg[a, 2] * dX[2, c]
-    _skew_into(dG, 3, G[0], G[1], G[2], -1.0)  # rotating A rotates its gradient: dG/dθ_A += −[G]×
-    # Pose derivative of v_rel with the body velocities held.
-    _skew_into(dV, 0, wa[0], wa[1], wa[2], 1.0)
-    _skew_into(dV, 6, wa[0], wa[1], wa[2], -1.0)
-    w0, w1, w2 = wb[0] - wa[0], wb[1] - wa[1], wb[2] - wa[2]
-    for c in range(9, 12):  # (ω_B − ω_A) × (−[r_b]× e)
-        dV[0, c] += w1 * dX[2, c] - w2 * dX[1, c]
-        dV[1, c] += w2 * dX[0, c] - w0 * dX[2, c]
-        dV[2, c] += w0 * dX[1, c] - w1 * dX[0, c]
-    for c in range(12):
-        ddelta[c] = -(G[0] * dX[0, c] + G[1] * dX[1, c] + G[2] * dX[2, c])
-        drate[c] = -(vrel[0] * dG[0, c] + vrel[1] * dG[1, c] + vrel[2] * dG[2, c]
-                     + G[0] * dV[0, c] + G[1] * dV[1, c] + G[2] * dV[2, c])
+    S, R, Sv, Rv, EA, EB, T = scr[0], scr[1], scr[2], scr[3], scr[4], scr[5], scr[6]
+    for blk in range(4):  # column blocks u_A, θ_A, u_B, θ_B
+        if not (moving_a if blk < 2 else moving_b):
+            continue
+        for i in range(3):
+            for j in range(3):
+                EA[i, j] = 0.0
+                EB[i, j] = 0.0
+        if blk == 0 or blk == 2:
+            # ∂/∂u_B = ΣK + Σa⊗(G×ω_A); ∂/∂u_A = −∂/∂u_B.
+            sign = 1.0 if blk == 2 else -1.0
+            _times_skew(sums[_AG], wa0, wa1, wa2, T)
+            for i in range(3):
+                for j in range(3):
+                    S[i, j] = sign * (sums[_SK, i, j] + T[i, j])
+                    Sv[i, j] = -sign * sums[_AG, i, j]
+            _times_skew(sums[_BG], wa0, wa1, wa2, T)
+            for i in range(3):
+                for j in range(3):
+                    R[i, j] = sign * (sums[_SRK, i, j] + T[i, j])
+                    Rv[i, j] = -sign * sums[_BG, i, j]
+            _add_skew(EA, fs0, fs1, fs2, sign)  # ∂r_a = −I for u_A (p_A moves), +I for u_B
+        elif blk == 1:
+            # ∂f/∂θ_A = K[r_a]× + a⊗(v_rel×G) − [f]×, r_a = ρ + d.
+            _times_skew(sums[_SK], d0, d1, d2, T)
+            for i in range(3):
+                for j in range(3):
+                    S[i, j] = sums[_SKR, i, j] + T[i, j] + sums[_AVG, i, j]
+            _add_skew(S, fs0, fs1, fs2, -1.0)
+            _times_skew(sums[_SRK], d0, d1, d2, T)
+            for i in range(3):
+                for j in range(3):  # Σ[ρ]×[f]× = Σ(f⊗ρ) − Σ(f·ρ)·I
+                    R[i, j] = (sums[_SRKR, i, j] + T[i, j] + sums[_BVG, i, j]
+                               - sums[_FR, i, j])
+                R[i, i] += fr
+            # ∂δ̇/∂ω_A = −(G×r_a)ᵀ
+            _times_skew(sums[_AG], d0, d1, d2, T)
+            for i in range(3):
+                for j in range(3):
+                    Sv[i, j] = -(sums[_AGR, i, j] + T[i, j])
+            _times_skew(sums[_BG], d0, d1, d2, T)
+            for i in range(3):
+                for j in range(3):
+                    Rv[i, j] = -(sums[_BGR, i, j] + T[i, j])
+        else:
+            # ∂f/∂θ_B = −K[ρ]× + a⊗((G×w)×ρ); the lever ρ turns too: Σ[f]×[ρ]× = Σρ⊗f − Σf·ρ·I.
+            for i in range(3):
+                for j in range(3):
+                    S[i, j] = -sums[_SKR, i, j] + sums[_AWR, i, j]
+                    R[i, j] = -sums[_SRKR, i, j] + sums[_BWR, i, j]
+                    Sv[i, j] = sums[_AGR, i, j]
+                    Rv[i, j] = sums[_BGR, i, j]
+                    EB[i, j] = sums[_FR, j, i]
+                EB[i, i] -= fr
+            for i in range(3):
+                for j in range(3):
+                    EA[i, j] = -EB[i, j]
+        col = 3 * blk
+        if moving_a:
+            _skew_times(d0, d1, d2, S, T)
+            for i in range(3):
+                for j in range(3):
+                    jac[p, i, col + j] = -S[i, j]
+                    jac[p, 3 + i, col + j] = -R[i, j] - T[i, j] + EA[i, j]
+            _skew_times(d0, d1, d2, Sv, T)
+            for i in range(3):
+                for j in range(3):
+                    jacv[p, i, col + j] = -Sv[i, j]
+                    jacv[p, 3 + i, col + j] = -Rv[i, j] - T[i, j]
+        if moving_b:
+            for i in range(3):
+                for j in range(3):
+                    jac[p, 6 + i, col + j] = S[i, j]
+                    jac[p, 9 + i, col + j] = R[i, j] + EB[i, j]
+                    jacv[p, 6 + i, col + j] = Sv[i, j]
+                    jacv[p, 9 + i, col + j] = Rv[i, j]
 
 
-@njit(cache=True, fastmath=False)
-def _unit_derivative(n, norm, dv, out):
-    """out = (I − n nᵀ)/|v| · dv: the derivative of n = v/|v|."""
-    for c in range(dv.shape[1]):
-        s = n[0] * dv[0, c] + n[1] * dv[1, c] + n[2] * dv[2, c]
-        for a in range(3):
-            out[a, c] = (dv[a, c] - n[a] * s) / norm
-
-
-@njit(f"void({_M}, {_V}, {_V}, {_V}, {_V}, {_M}, {_M}, boolean, {_M}, {_M})", cache=True,
+@njit(f"void(float64, float64, float64, {_M}, {_M3}, int64, int64, float64)", cache=True,
       fastmath=False)
-def _add_wrench_jacobian(jac, f, at, pa, pb, dat, df, poses, dra, drb):
-    """Add the derivative of the wrench of force f on B at ``at`` (−f on A at ``at``), given
-    d(at)/dq (3,12) and df/dq (3,12), to ``jac``.
+def _cross_rows(v0, v1, v2, m, out, p, row, sign):
+    """out[p, row:row+3, :] += sign·(v × m) column by column (= sign·[v]× m)."""
+    for c in range(m.shape[1]):
+        out[p, row + 0, c] += sign * (v1 * m[2, c] - v2 * m[1, c])
+        out[p, row + 1, c] += sign * (v2 * m[0, c] - v0 * m[2, c])
+        out[p, row + 2, c] += sign * (v0 * m[1, c] - v1 * m[0, c])
+
+
+@njit(f"void({_M3}, int64, float64, float64, float64, float64, float64, float64, float64, "
+      f"float64, float64, float64, float64, float64, {_M}, {_M}, boolean, {_M}, {_M})",
+      cache=True, fastmath=False)
+def _add_wrench_jacobian(jac, p, f0, f1, f2, at0, at1, at2, pa0, pa1, pa2, pb0, pb1, pb2, dat,
+                         df, poses, dra, drb):
+    """Add to ``jac[p]`` the derivative of the wrench of force f on B at ``at`` (−f on A at
+    ``at``), given d(at)/dq (3,12) and df/dq (3,12).
 
     T_A = −(at − p_A)×f, T_B = (at − p_B)×f. For pose columns (``poses``) p_A moves with u_A and
     p_B with u_B; for velocity columns the reference points stay. dra, drb: (3,12) work arrays.
@@ -208,76 +429,505 @@ def _add_wrench_jacobian(jac, f, at, pa, pb, dat, df, poses, dra, drb):
         for c in range(12):
             dra[a, c] = dat[a, c]
             drb[a, c] = dat[a, c]
-            jac[a, c] -= df[a, c]
-            jac[6 + a, c] += df[a, c]
+            jac[p, a, c] -= df[a, c]
+            jac[p, 6 + a, c] += df[a, c]
         if poses:
             dra[a, a] -= 1.0
             drb[a, 6 + a] -= 1.0
     # d(r×f) = −f×dr + r×df
-    _cross_rows(f[0], f[1], f[2], dra, jac, 3, 1.0)
-    _cross_rows(at[0] - pa[0], at[1] - pa[1], at[2] - pa[2], df, jac, 3, -1.0)
-    _cross_rows(f[0], f[1], f[2], drb, jac, 9, -1.0)
-    _cross_rows(at[0] - pb[0], at[1] - pb[1], at[2] - pb[2], df, jac, 9, 1.0)
+    _cross_rows(f0, f1, f2, dra, jac, p, 3, 1.0)
+    _cross_rows(at0 - pa0, at1 - pa1, at2 - pa2, df, jac, p, 3, -1.0)
+    _cross_rows(f0, f1, f2, drb, jac, p, 9, -1.0)
+    _cross_rows(at0 - pb0, at1 - pb1, at2 - pb2, df, jac, p, 9, 1.0)
+
+
+@njit(f"void({_M4}, {_M}, int64, {_M3}, {_M3}, int64, " + ", ".join(["float64"] * 17) + ")",
+      cache=True, fastmath=False)
+def _patch_point_sums(psums, pvecs, r, scr, rot, a, delta, gn, n0, n1, n2, G0, G1, G2, hxy, hxz,
+                      hyz, b0, b1, b2, y0, y1, y2):
+    """Add one point's terms to region r's patch sums (``_PL``…``_PYGR``, ``pvecs[r]`` = Σδn,
+    Σδρ); ρ = b = x − p_B, y = x − c_r. ``scr[0]``: 3×3 work."""
+    for i in range(3):
+        u0 = rot[a, i, 1] * hxy + rot[a, i, 2] * hxz
+        u1 = rot[a, i, 0] * hxy + rot[a, i, 2] * hyz
+        u2 = rot[a, i, 0] * hxz + rot[a, i, 1] * hyz
+        for j in range(3):
+            scr[0, i, j] = u0 * rot[a, j, 0] + u1 * rot[a, j, 1] + u2 * rot[a, j, 2]
+    s = delta / gn
+    hn0 = scr[0, 0, 0] * n0 + scr[0, 0, 1] * n1 + scr[0, 0, 2] * n2  # H_g n
+    hn1 = scr[0, 1, 0] * n0 + scr[0, 1, 1] * n1 + scr[0, 1, 2] * n2
+    hn2 = scr[0, 2, 0] * n0 + scr[0, 2, 1] * n1 + scr[0, 2, 2] * n2
+    gr0, gr1, gr2 = G1 * b2 - G2 * b1, G2 * b0 - G0 * b2, G0 * b1 - G1 * b0  # G × ρ
+    for i in range(3):
+        ni = n0 if i == 0 else (n1 if i == 1 else n2)
+        yi = y0 if i == 0 else (y1 if i == 1 else y2)
+        l0 = s * (scr[0, i, 0] - ni * hn0)  # L = (δ/|G|)(H_g − n⊗H_g n)
+        l1 = s * (scr[0, i, 1] - ni * hn1)
+        l2 = s * (scr[0, i, 2] - ni * hn2)
+        psums[r, _PL, i, 0] += l0
+        psums[r, _PL, i, 1] += l1
+        psums[r, _PL, i, 2] += l2
+        psums[r, _PLR, i, 0] += l1 * b2 - l2 * b1
+        psums[r, _PLR, i, 1] += l2 * b0 - l0 * b2
+        psums[r, _PLR, i, 2] += l0 * b1 - l1 * b0
+        psums[r, _PNG, i, 0] += ni * G0
+        psums[r, _PNG, i, 1] += ni * G1
+        psums[r, _PNG, i, 2] += ni * G2
+        psums[r, _PNGR, i, 0] += ni * gr0
+        psums[r, _PNGR, i, 1] += ni * gr1
+        psums[r, _PNGR, i, 2] += ni * gr2
+        psums[r, _PYG, i, 0] += yi * G0
+        psums[r, _PYG, i, 1] += yi * G1
+        psums[r, _PYG, i, 2] += yi * G2
+        psums[r, _PYGR, i, 0] += yi * gr0
+        psums[r, _PYGR, i, 1] += yi * gr1
+        psums[r, _PYGR, i, 2] += yi * gr2
+    pvecs[r, 0] += delta * n0
+    pvecs[r, 1] += delta * n1
+    pvecs[r, 2] += delta * n2
+    pvecs[r, 3] += delta * b0
+    pvecs[r, 4] += delta * b1
+    pvecs[r, 5] += delta * b2
 
 
 @njit(cache=True, fastmath=False)
-def _accumulate_point_jacobian(jac, jacv, x, n, gn, F, Fd, Fr, pa, pb, dX, dG, ddel, drate):
-    """Add one point force's pose and velocity Jacobians (f = F·n at x on B, −f on A)."""
-    n0, n1, n2 = n[0], n[1], n[2]
-    f0, f1, f2 = F * n0, F * n1, F * n2
-    a0, a1, a2 = x[0] - pa[0], x[1] - pa[1], x[2] - pa[2]
-    b0, b1, b2 = x[0] - pb[0], x[1] - pb[1], x[2] - pb[2]
-    for c in range(12):
-        # df = n·(F_δ dδ + F_δ̇ dδ̇) + F·dn, dn = (I − n nᵀ) dG / |G|
-        s = (n0 * dG[0, c] + n1 * dG[1, c] + n2 * dG[2, c])
-        g = Fd * ddel[c] + Fr * drate[c]
-        d0 = n0 * g + F * (dG[0, c] - n0 * s) / gn
-        d1 = n1 * g + F * (dG[1, c] - n1 * s) / gn
-        d2 = n2 * g + F * (dG[2, c] - n2 * s) / gn
-        # d(x)/dq: columns u_B (identity) and θ_B (−[r_b]×, = dX there); zero for A's columns.
-        if c < 6:
-            x0 = x1 = x2 = 0.0
-        elif c < 9:
-            x0 = 1.0 if c == 6 else 0.0
-            x1 = 1.0 if c == 7 else 0.0
-            x2 = 1.0 if c == 8 else 0.0
+def _unit_derivative(n0, n1, n2, norm, dv, out):
+    """out = (I − n nᵀ)/|v| · dv: the derivative of n = v/|v|."""
+    for c in range(dv.shape[1]):
+        s = n0 * dv[0, c] + n1 * dv[1, c] + n2 * dv[2, c]
+        out[0, c] = (dv[0, c] - n0 * s) / norm
+        out[1, c] = (dv[1, c] - n1 * s) / norm
+        out[2, c] = (dv[2, c] - n2 * s) / norm
+
+
+@njit(f"void({_M}, {_I}, int64, {_I}, int64, {_M}, {_I}, {_M4}, {_M}, {_M}, "
+      f"int64, {_M}, {_M3}, {_M}, int64, int64, boolean, boolean, {_M3}, {_M3}, int64, {_M3}, "
+      f"{_M3}, {_M})", cache=True, fastmath=False)
+def _patch_jacobian(pt, act, m, labels, n_regions, reg, deep, psums, pvecs, rcentre, ro, pos,
+                    rot, omega, a, b, moving_a, moving_b, jac, jacv, p, scr, cols, rows):
+    """Patch-mode Jacobians ``jac[p]``, ``jacv[p]`` (zero on entry) of a pair whose m packed
+    points are in ``pt`` (region centres from ``rcentre[ro]``).
+
+    Per region with a force: the centroid c_r = Σδx/W, the normal sum N = Σδn and the deepest
+    point's δ, δ̇ are what the force depends on. Their column blocks come from region sums, e.g.
+    ∂N/∂u_B = ΣL − Σn⊗G and ∂c/∂θ_B = (Σy⊗(G×ρ) − [Σδρ]×)/W; the region force's wrench is then
+    differentiated column by column (one force per region, so that part is cheap).
+    """
+    for r in range(n_regions):
+        for s in range(_N_PSUMS):
+            for i in range(3):
+                for c in range(3):
+                    psums[r, s, i, c] = 0.0
+        for i in range(6):
+            pvecs[r, i] = 0.0
+    pb0, pb1, pb2 = pos[b, 0], pos[b, 1], pos[b, 2]
+    for j in range(m):
+        r = labels[act[j]]
+        if reg[r, _RF] == 0.0:
+            continue
+        _patch_point_sums(psums, pvecs, r, scr, rot, a, pt[j, _DEL], pt[j, _GN], pt[j, _N],
+                          pt[j, _N + 1], pt[j, _N + 2], pt[j, _G], pt[j, _G + 1], pt[j, _G + 2],
+                          pt[j, _H], pt[j, _H + 1], pt[j, _H + 2], pt[j, _X] - pb0,
+                          pt[j, _X + 1] - pb1, pt[j, _X + 2] - pb2,
+                          pt[j, _X] - rcentre[ro + r, 0], pt[j, _X + 1] - rcentre[ro + r, 1],
+                          pt[j, _X + 2] - rcentre[ro + r, 2])
+
+    pa0, pa1, pa2 = pos[a, 0], pos[a, 1], pos[a, 2]
+    d0, d1, d2 = pb0 - pa0, pb1 - pa1, pb2 - pa2
+    wa0, wa1, wa2 = omega[a, 0], omega[a, 1], omega[a, 2]
+    w0, w1, w2 = omega[b, 0] - wa0, omega[b, 1] - wa1, omega[b, 2] - wa2
+    dcen, dnsum, dn, df, dfv, zero3, wk1, wk2 = (cols[0], cols[1], cols[2], cols[3], cols[4],
+                                                 cols[5], cols[6], cols[7])
+    C, N, T, HG = scr[0], scr[1], scr[2], scr[3]
+    for i in range(3):
+        for c in range(12):
+            zero3[i, c] = 0.0
+    for r in range(n_regions):
+        F = reg[r, _RF]
+        if F == 0.0:
+            continue
+        W = reg[r, _RW]
+        for i in range(3):
+            for c in range(12):
+                dcen[i, c] = 0.0
+                dnsum[i, c] = 0.0
+        for c in range(12):
+            rows[0, c] = 0.0  # ∂δ of the deepest point
+            rows[1, c] = 0.0  # ∂δ̇ of the deepest point
+        j = deep[r]
+        x0, x1, x2 = pt[j, _X], pt[j, _X + 1], pt[j, _X + 2]
+        G0, G1, G2 = pt[j, _G], pt[j, _G + 1], pt[j, _G + 2]
+        v0, v1, v2 = pt[j, _VR], pt[j, _VR + 1], pt[j, _VR + 2]
+        b0, b1, b2 = x0 - pb0, x1 - pb1, x2 - pb2
+        e0, e1, e2 = x0 - pa0, x1 - pa1, x2 - pa2
+        hxy, hxz, hyz = pt[j, _H], pt[j, _H + 1], pt[j, _H + 2]
+        for i in range(3):
+            u0 = rot[a, i, 1] * hxy + rot[a, i, 2] * hxz
+            u1 = rot[a, i, 0] * hxy + rot[a, i, 2] * hyz
+            u2 = rot[a, i, 0] * hxz + rot[a, i, 1] * hyz
+            for c in range(3):
+                HG[i, c] = u0 * rot[a, c, 0] + u1 * rot[a, c, 1] + u2 * rot[a, c, 2]
+        h0 = HG[0, 0] * v0 + HG[0, 1] * v1 + HG[0, 2] * v2  # H_g v_rel
+        h1 = HG[1, 0] * v0 + HG[1, 1] * v1 + HG[1, 2] * v2
+        h2 = HG[2, 0] * v0 + HG[2, 1] * v1 + HG[2, 2] * v2
+        for blk in range(4):  # column blocks u_A, θ_A, u_B, θ_B
+            if not (moving_a if blk < 2 else moving_b):
+                continue
+            col = 3 * blk
+            if blk == 0 or blk == 2:
+                sign = 1.0 if blk == 2 else -1.0
+                for i in range(3):
+                    for c in range(3):
+                        C[i, c] = -sign * psums[r, _PYG, i, c] / W
+                        N[i, c] = sign * (psums[r, _PL, i, c] - psums[r, _PNG, i, c])
+                    if blk == 2:
+                        C[i, i] += 1.0
+                # δ: ∓G; δ̇: ±(−H_g v_rel + G×ω_A)
+                rows[0, col], rows[0, col + 1], rows[0, col + 2] = (-sign * G0, -sign * G1,
+                                                                    -sign * G2)
+                rows[1, col] = sign * (-h0 + G1 * wa2 - G2 * wa1)
+                rows[1, col + 1] = sign * (-h1 + G2 * wa0 - G0 * wa2)
+                rows[1, col + 2] = sign * (-h2 + G0 * wa1 - G1 * wa0)
+            elif blk == 1:
+                # c: −(Σy⊗(G×ρ) + Σy⊗G·[d]×)/W;
+                # N: ΣL[ρ]× + ΣL[d]× − [Σδn]× − Σn⊗(G×ρ) − Σn⊗G·[d]×
+                _times_skew(psums[r, _PYG], d0, d1, d2, T)
+                for i in range(3):
+                    for c in range(3):
+                        C[i, c] = -(psums[r, _PYGR, i, c] + T[i, c]) / W
+                _times_skew(psums[r, _PL], d0, d1, d2, N)
+                _times_skew(psums[r, _PNG], d0, d1, d2, T)
+                for i in range(3):
+                    for c in range(3):
+                        N[i, c] += psums[r, _PLR, i, c] - psums[r, _PNGR, i, c] - T[i, c]
+                _add_skew(N, pvecs[r, 0], pvecs[r, 1], pvecs[r, 2], -1.0)
+                # δ: −G×r_a; δ̇: −(H_g v_rel)×r_a + v_rel×G
+                rows[0, col] = -(G1 * e2 - G2 * e1)
+                rows[0, col + 1] = -(G2 * e0 - G0 * e2)
+                rows[0, col + 2] = -(G0 * e1 - G1 * e0)
+                rows[1, col] = -(h1 * e2 - h2 * e1) + (v1 * G2 - v2 * G1)
+                rows[1, col + 1] = -(h2 * e0 - h0 * e2) + (v2 * G0 - v0 * G2)
+                rows[1, col + 2] = -(h0 * e1 - h1 * e0) + (v0 * G1 - v1 * G0)
+            else:
+                # c: (Σy⊗(G×ρ) − [Σδρ]×)/W; N: −ΣL[ρ]× + Σn⊗(G×ρ)
+                for i in range(3):
+                    for c in range(3):
+                        C[i, c] = psums[r, _PYGR, i, c]
+                        N[i, c] = -psums[r, _PLR, i, c] + psums[r, _PNGR, i, c]
+                _add_skew(C, pvecs[r, 3], pvecs[r, 4], pvecs[r, 5], -1.0)
+                for i in range(3):
+                    for c in range(3):
+                        C[i, c] /= W
+                # δ: G×ρ; δ̇: (H_g v_rel + G×w)×ρ
+                rows[0, col] = G1 * b2 - G2 * b1
+                rows[0, col + 1] = G2 * b0 - G0 * b2
+                rows[0, col + 2] = G0 * b1 - G1 * b0
+                g0 = h0 + G1 * w2 - G2 * w1
+                g1 = h1 + G2 * w0 - G0 * w2
+                g2 = h2 + G0 * w1 - G1 * w0
+                rows[1, col] = g1 * b2 - g2 * b1
+                rows[1, col + 1] = g2 * b0 - g0 * b2
+                rows[1, col + 2] = g0 * b1 - g1 * b0
+            for i in range(3):
+                for c in range(3):
+                    dcen[i, col + c] = C[i, c]
+                    dnsum[i, col + c] = N[i, c]
+        nr0, nr1, nr2 = reg[r, _RN], reg[r, _RN + 1], reg[r, _RN + 2]
+        _unit_derivative(nr0, nr1, nr2, reg[r, _RNN], dnsum, dn)
+        Fd, Fr = reg[r, _RFD], reg[r, _RFR]
+        for c in range(12):
+            g = Fd * rows[0, c] + Fr * rows[1, c]
+            gv = Fr * rows[0, c]
+            df[0, c] = nr0 * g + F * dn[0, c]
+            df[1, c] = nr1 * g + F * dn[1, c]
+            df[2, c] = nr2 * g + F * dn[2, c]
+            dfv[0, c] = nr0 * gv
+            dfv[1, c] = nr1 * gv
+            dfv[2, c] = nr2 * gv
+        c0, c1, c2 = rcentre[ro + r, 0], rcentre[ro + r, 1], rcentre[ro + r, 2]
+        _add_wrench_jacobian(jac, p, F * nr0, F * nr1, F * nr2, c0, c1, c2, pa0, pa1, pa2,
+                             pb0, pb1, pb2, dcen, df, True, wk1, wk2)
+        _add_wrench_jacobian(jacv, p, F * nr0, F * nr1, F * nr2, c0, c1, c2, pa0, pa1, pa2,
+                             pb0, pb1, pb2, zero3, dfv, False, wk1, wk2)
+    # The region-force wrench terms above fill every row, and T_A's u_A columns even for a
+    # fixed A (its lever moves with p_A): clear a fixed body's rows and columns, as in the
+    # other modes.
+    for side in range(2):
+        if moving_a if side == 0 else moving_b:
+            continue
+        o = 6 * side
+        for i in range(6):
+            for c in range(12):
+                jac[p, o + i, c] = 0.0
+                jacv[p, o + i, c] = 0.0
+                jac[p, c, o + i] = 0.0
+                jacv[p, c, o + i] = 0.0
+
+
+@njit(cache=True, fastmath=False)
+def evaluate_pairs(grid, pair_int, pair_float, offsets, points, normals, areas, labels, kef,
+                   pos, rot, vel, omega, want_jac, work, wrench, pen, pressure, pforce, rforce,
+                   rcentre, jac, jacv):
+    """Contact of every pair p: body ``pair_int[p, _TB]``'s points ``offsets[p]:offsets[p+1]``
+    against the SDF of body ``pair_int[p, _TA]`` (tables from :func:`pair_tables`).
+
+    ``grid``: all pairs' SDF grids, flat float32; ``points, normals`` (N, 3) in B's frame,
+    ``areas`` (N,) [mm²], ``labels`` (N,) region per point, ``kef`` (N,) foundation stiffness
+    M/h [N/mm³], all pairs' points concatenated; ``pos, rot, vel, omega``: every body's
+    position [mm], rotation (body → global), velocity [mm/s] and angular velocity [rad/s],
+    global; ``work``: :func:`make_workspace` for the largest pair. Writes (overwriting; nothing
+    allocated): ``wrench`` (P, 12) = F_A, T_A, F_B, T_B; per point ``pen`` [mm], ``pressure``
+    [MPa], ``pforce`` (N, 3) on B [N]; per region, the pairs' regions concatenated, ``rforce``
+    (ΣR, 3) on B and ``rcentre`` (ΣR, 3) [mm] (NaN without force); with ``want_jac`` ``jac``,
+    ``jacv`` (P, 12, 12) as in the module docstring, zero in the rows and columns of a body
+    that does not move.
+    """
+    pt, act, reg, deep, psums, pvecs, sums, scr, cols, rows = work
+    ro = 0  # the pair's first region in rforce / rcentre
+    for p in range(pair_int.shape[0]):
+        a, b = pair_int[p, _TA], pair_int[p, _TB]
+        moving_a, moving_b = pair_int[p, _TMA] != 0, pair_int[p, _TMB] != 0
+        mode, n_regions = pair_int[p, _TMODE], pair_int[p, _TNREG]
+        start, nx = pair_int[p, _TSTART], pair_int[p, _TNX]
+        ny, nz = pair_int[p, _TNY], pair_int[p, _TNZ]
+        o0, o1, o2 = pair_float[p, _TO], pair_float[p, _TO + 1], pair_float[p, _TO + 2]
+        inv_h, band = pair_float[p, _TIH], pair_float[p, _TBAND]
+        k, expo = pair_float[p, _TK], pair_float[p, _TEXP]
+        bmax, dmax, cef = pair_float[p, _TBMAX], pair_float[p, _TDMAX], pair_float[p, _TCEF]
+        s, e = offsets[p], offsets[p + 1]
+        jac_on = want_jac and (moving_a or moving_b)
+        pa0, pa1, pa2 = pos[a, 0], pos[a, 1], pos[a, 2]
+        pb0, pb1, pb2 = pos[b, 0], pos[b, 1], pos[b, 2]
+        ra00, ra01, ra02 = rot[a, 0, 0], rot[a, 0, 1], rot[a, 0, 2]
+        ra10, ra11, ra12 = rot[a, 1, 0], rot[a, 1, 1], rot[a, 1, 2]
+        ra20, ra21, ra22 = rot[a, 2, 0], rot[a, 2, 1], rot[a, 2, 2]
+        rb00, rb01, rb02 = rot[b, 0, 0], rot[b, 0, 1], rot[b, 0, 2]
+        rb10, rb11, rb12 = rot[b, 1, 0], rot[b, 1, 1], rot[b, 1, 2]
+        rb20, rb21, rb22 = rot[b, 2, 0], rot[b, 2, 1], rot[b, 2, 2]
+        va0, va1, va2 = vel[a, 0], vel[a, 1], vel[a, 2]
+        vb0, vb1, vb2 = vel[b, 0], vel[b, 1], vel[b, 2]
+        wa0, wa1, wa2 = omega[a, 0], omega[a, 1], omega[a, 2]
+        wb0, wb1, wb2 = omega[b, 0], omega[b, 1], omega[b, 2]
+        w0, w1, w2 = wb0 - wa0, wb1 - wa1, wb2 - wa2
+        for i in range(s, e):
+            pen[i] = 0.0
+            pressure[i] = 0.0
+            pforce[i, 0] = 0.0
+            pforce[i, 1] = 0.0
+            pforce[i, 2] = 0.0
+        for r in range(n_regions):
+            for c in range(_REG_COLS):
+                reg[r, c] = 0.0
+            deep[r] = -1
+            for c in range(3):
+                rforce[ro + r, c] = 0.0
+                rcentre[ro + r, c] = 0.0
+        if want_jac:
+            for r in range(12):
+                for c in range(12):
+                    jac[p, r, c] = 0.0
+                    jacv[p, r, c] = 0.0
+        if jac_on and mode != PATCH:
+            for t in range(_N_SUMS):
+                for r in range(3):
+                    for c in range(3):
+                        sums[t, r, c] = 0.0
+        # Sums of f and of (x − p_B)×f over the applied forces give the wrench of both bodies;
+        # fr = Σf·(x − p_B) for the Jacobian.
+        fs0 = fs1 = fs2 = 0.0
+        ts0 = ts1 = ts2 = 0.0
+        fr = 0.0
+
+        # One pass over the pair's points, scalar code: element and foundation modes apply each
+        # point's force (and add its Jacobian sums) at once; patch mode packs the penetrating,
+        # facing points into ``pt`` (m of them) for the region pass.
+        m = 0
+        for i in range(s, e):
+            s0, s1, s2 = points[i, 0], points[i, 1], points[i, 2]
+            x0 = pb0 + rb00 * s0 + rb01 * s1 + rb02 * s2
+            x1 = pb1 + rb10 * s0 + rb11 * s1 + rb12 * s2
+            x2 = pb2 + rb20 * s0 + rb21 * s1 + rb22 * s2
+            r0, r1, r2 = x0 - pa0, x1 - pa1, x2 - pa2
+            d, gx, gy, gz, hxy, hxz, hyz = _trilinear(
+                grid, start, nx, ny, nz, o0, o1, o2, inv_h, band,
+                ra00 * r0 + ra10 * r1 + ra20 * r2,
+                ra01 * r0 + ra11 * r1 + ra21 * r2,
+                ra02 * r0 + ra12 * r1 + ra22 * r2)
+            if d >= 0.0:
+                continue
+            G0 = ra00 * gx + ra01 * gy + ra02 * gz
+            G1 = ra10 * gx + ra11 * gy + ra12 * gz
+            G2 = ra20 * gx + ra21 * gy + ra22 * gz
+            gn = np.sqrt(G0 * G0 + G1 * G1 + G2 * G2)
+            if gn < 1e-12:  # clamped deep region: no direction to push along
+                continue
+            n0, n1, n2 = G0 / gn, G1 / gn, G2 / gn
+            q0, q1, q2 = normals[i, 0], normals[i, 1], normals[i, 2]
+            facing = ((rb00 * q0 + rb01 * q1 + rb02 * q2) * n0
+                      + (rb10 * q0 + rb11 * q1 + rb12 * q2) * n1
+                      + (rb20 * q0 + rb21 * q1 + rb22 * q2) * n2)
+            if facing >= 0.0:
+                continue
+            b0, b1, b2 = x0 - pb0, x1 - pb1, x2 - pb2
+            v0 = vb0 + wb1 * b2 - wb2 * b1 - (va0 + wa1 * r2 - wa2 * r1)
+            v1 = vb1 + wb2 * b0 - wb0 * b2 - (va1 + wa2 * r0 - wa0 * r2)
+            v2 = vb2 + wb0 * b1 - wb1 * b0 - (va2 + wa0 * r1 - wa1 * r0)
+            delta = -d
+            rate = -(G0 * v0 + G1 * v1 + G2 * v2)
+            pen[i] = delta
+            if mode == PATCH:
+                act[m] = i
+                pt[m, _X], pt[m, _X + 1], pt[m, _X + 2] = x0, x1, x2
+                pt[m, _G], pt[m, _G + 1], pt[m, _G + 2] = G0, G1, G2
+                pt[m, _N], pt[m, _N + 1], pt[m, _N + 2] = n0, n1, n2
+                pt[m, _VR], pt[m, _VR + 1], pt[m, _VR + 2] = v0, v1, v2
+                pt[m, _H], pt[m, _H + 1], pt[m, _H + 2] = hxy, hxz, hyz
+                pt[m, _GN] = gn
+                pt[m, _DEL] = delta
+                pt[m, _RATE] = rate
+                m += 1
+                continue
+            if mode == ELEMENT:
+                F, Fd, Fr = _hertz(delta, rate, k, expo, bmax, dmax, jac_on)
+            else:
+                F, Fd, Fr = _foundation(delta, rate, areas[i], kef[i], cef, dmax)
+            if F == 0.0:
+                continue
+            r = labels[i]
+            f0, f1, f2 = F * n0, F * n1, F * n2
+            pforce[i, 0], pforce[i, 1], pforce[i, 2] = f0, f1, f2
+            pressure[i] = F / areas[i]
+            rforce[ro + r, 0] += f0
+            rforce[ro + r, 1] += f1
+            rforce[ro + r, 2] += f2
+            rcentre[ro + r, 0] += F * x0
+            rcentre[ro + r, 1] += F * x1
+            rcentre[ro + r, 2] += F * x2
+            reg[r, _RW] += F
+            fs0 += f0
+            fs1 += f1
+            fs2 += f2
+            ts0 += b1 * f2 - b2 * f1
+            ts1 += b2 * f0 - b0 * f2
+            ts2 += b0 * f1 - b1 * f0
+            if jac_on:
+                _point_sums(sums, scr, rot, a, moving_a, moving_b, F, Fd, Fr, gn, n0, n1, n2,
+                            G0, G1, G2, v0, v1, v2, hxy, hxz, hyz, b0, b1, b2, w0, w1, w2)
+                fr += f0 * b0 + f1 * b1 + f2 * b2
+
+        if mode != PATCH:
+            for r in range(n_regions):
+                for c in range(3):
+                    rcentre[ro + r, c] = (rcentre[ro + r, c] / reg[r, _RW] if reg[r, _RW] > 0.0
+                                          else np.nan)
+            if jac_on:
+                _assemble_point_sums(sums, fr, fs0, fs1, fs2, pb0 - pa0, pb1 - pa1, pb2 - pa2,
+                                     wa0, wa1, wa2, moving_a, moving_b, jac, jacv, p, scr)
         else:
-            x0, x1, x2 = dX[0, c], dX[1, c], dX[2, c]
-        # Lever arms r_a = x − p_A (p_A moves with u_A), r_b = x − p_B (p_B moves with u_B).
-        ra0 = x0 - (1.0 if c == 0 else 0.0)
-        ra1 = x1 - (1.0 if c == 1 else 0.0)
-        ra2 = x2 - (1.0 if c == 2 else 0.0)
-        rb0 = x0 - (1.0 if c == 6 else 0.0)
-        rb1 = x1 - (1.0 if c == 7 else 0.0)
-        rb2 = x2 - (1.0 if c == 8 else 0.0)
-        jac[0, c] -= d0
-        jac[1, c] -= d1
-        jac[2, c] -= d2
-        jac[6, c] += d0
-        jac[7, c] += d1
-        jac[8, c] += d2
-        # T_A = −r_a×f: dT_A = f×dr_a − r_a×df;  T_B = r_b×f: dT_B = −f×dr_b + r_b×df
-        jac[3, c] += (f1 * ra2 - f2 * ra1) - (a1 * d2 - a2 * d1)
-        jac[4, c] += (f2 * ra0 - f0 * ra2) - (a2 * d0 - a0 * d2)
-        jac[5, c] += (f0 * ra1 - f1 * ra0) - (a0 * d1 - a1 * d0)
-        jac[9, c] += -(f1 * rb2 - f2 * rb1) + (b1 * d2 - b2 * d1)
-        jac[10, c] += -(f2 * rb0 - f0 * rb2) + (b2 * d0 - b0 * d2)
-        jac[11, c] += -(f0 * rb1 - f1 * rb0) + (b0 * d1 - b1 * d0)
-        # Velocities enter through δ̇ only, and ∂δ̇/∂(v, ω) = ∂δ/∂q: df = n·F_δ̇·dδ.
-        v = Fr * ddel[c]
-        v0, v1, v2 = n0 * v, n1 * v, n2 * v
-        jacv[0, c] -= v0
-        jacv[1, c] -= v1
-        jacv[2, c] -= v2
-        jacv[6, c] += v0
-        jacv[7, c] += v1
-        jacv[8, c] += v2
-        jacv[3, c] -= a1 * v2 - a2 * v1
-        jacv[4, c] -= a2 * v0 - a0 * v2
-        jacv[5, c] -= a0 * v1 - a1 * v0
-        jacv[9, c] += b1 * v2 - b2 * v1
-        jacv[10, c] += b2 * v0 - b0 * v2
-        jacv[11, c] += b0 * v1 - b1 * v0
+            # PATCH: region sums over the penetrating points, then one force per region.
+            for j in range(m):
+                r = labels[act[j]]
+                delta = pt[j, _DEL]
+                reg[r, _RW] += delta
+                for c in range(3):
+                    rcentre[ro + r, c] += delta * pt[j, _X + c]
+                    reg[r, _RN + c] += delta * pt[j, _N + c]
+                if delta > reg[r, _RDEL]:
+                    reg[r, _RDEL] = delta
+                    reg[r, _RRATE] = pt[j, _RATE]
+                    deep[r] = j
+            for r in range(n_regions):
+                if deep[r] >= 0:
+                    for c in range(3):
+                        rcentre[ro + r, c] /= reg[r, _RW]
+                    nn = np.sqrt(reg[r, _RN] ** 2 + reg[r, _RN + 1] ** 2 + reg[r, _RN + 2] ** 2)
+                    reg[r, _RNN] = nn
+                    for c in range(3):
+                        reg[r, _RN + c] /= nn
+                    reg[r, _RF], reg[r, _RFD], reg[r, _RFR] = _hertz(
+                        reg[r, _RDEL], reg[r, _RRATE], k, expo, bmax, dmax, jac_on)
+                if reg[r, _RF] == 0.0:
+                    for c in range(3):
+                        rcentre[ro + r, c] = np.nan
+                    continue
+                F = reg[r, _RF]
+                f0, f1, f2 = F * reg[r, _RN], F * reg[r, _RN + 1], F * reg[r, _RN + 2]
+                rforce[ro + r, 0], rforce[ro + r, 1], rforce[ro + r, 2] = f0, f1, f2
+                b0 = rcentre[ro + r, 0] - pb0
+                b1 = rcentre[ro + r, 1] - pb1
+                b2 = rcentre[ro + r, 2] - pb2
+                fs0 += f0
+                fs1 += f1
+                fs2 += f2
+                ts0 += b1 * f2 - b2 * f1
+                ts1 += b2 * f0 - b0 * f2
+                ts2 += b0 * f1 - b1 * f0
+            for j in range(m):
+                i = act[j]
+                r = labels[i]
+                if reg[r, _RF] > 0.0:
+                    share = reg[r, _RF] * pt[j, _DEL] / reg[r, _RW]
+                    for c in range(3):
+                        pforce[i, c] = share * reg[r, _RN + c]
+                    pressure[i] = share / areas[i]
+            if jac_on:
+                _patch_jacobian(pt, act, m, labels, n_regions, reg, deep, psums, pvecs, rcentre,
+                                ro, pos, rot, omega, a, b, moving_a, moving_b, jac, jacv, p,
+                                scr, cols, rows)
+
+        # T_A = −Σ(x − p_A)×f = −(Σ(x − p_B)×f + (p_B − p_A)×F_B): summed about p_B, not the
+        # global origin, so no large moments cancel.
+        d0, d1, d2 = pb0 - pa0, pb1 - pa1, pb2 - pa2
+        wrench[p, 0], wrench[p, 1], wrench[p, 2] = -fs0, -fs1, -fs2
+        wrench[p, 3] = -(ts0 + d1 * fs2 - d2 * fs1)
+        wrench[p, 4] = -(ts1 + d2 * fs0 - d0 * fs2)
+        wrench[p, 5] = -(ts2 + d0 * fs1 - d1 * fs0)
+        wrench[p, 6], wrench[p, 7], wrench[p, 8] = fs0, fs1, fs2
+        wrench[p, 9], wrench[p, 10], wrench[p, 11] = ts0, ts1, ts2
+        ro += n_regions
+
+
+@njit(cache=True, fastmath=False)
+def evaluate_kernel_work(values, origin, inv_h, band, points, normals, areas, labels, n_regions,
+                         pa, Ra, pb, Rb, va, wa, vb, wb, mode, k, expo, bmax, dmax, kef, cef,
+                         want_jac, work):
+    """:func:`evaluate_kernel` with the caller's :func:`make_workspace` (e.g. one kept per
+    contact object): allocates only the returned arrays and the one-pair tables."""
+    npts = points.shape[0]
+    pos = np.empty((2, 3))
+    rot = np.empty((2, 3, 3))
+    vel = np.empty((2, 3))
+    omega = np.empty((2, 3))
+    for i in range(3):
+        pos[0, i], pos[1, i] = pa[i], pb[i]
+        vel[0, i], vel[1, i] = va[i], vb[i]
+        omega[0, i], omega[1, i] = wa[i], wb[i]
+        for j in range(3):
+            rot[0, i, j], rot[1, i, j] = Ra[i, j], Rb[i, j]
+    pair_int = np.empty((1, _INT_COLS), dtype=np.int64)
+    pair_int[0, _TA], pair_int[0, _TB], pair_int[0, _TMA], pair_int[0, _TMB] = 0, 1, 1, 1
+    pair_int[0, _TMODE], pair_int[0, _TNREG], pair_int[0, _TSTART] = mode, n_regions, 0
+    pair_int[0, _TNX], pair_int[0, _TNY], pair_int[0, _TNZ] = values.shape
+    pair_float = np.empty((1, _FLOAT_COLS))
+    for i in range(3):
+        pair_float[0, _TO + i] = origin[i]
+    pair_float[0, _TIH], pair_float[0, _TBAND], pair_float[0, _TK] = inv_h, band, k
+    pair_float[0, _TEXP], pair_float[0, _TBMAX], pair_float[0, _TDMAX] = expo, bmax, dmax
+    pair_float[0, _TCEF] = cef
+    offsets = np.empty(2, dtype=np.int64)
+    offsets[0], offsets[1] = 0, npts
+    wrench = np.empty((1, 12))
+    pen = np.empty(npts)
+    pressure = np.empty(npts)
+    pforce = np.empty((npts, 3))
+    rforce = np.empty((n_regions, 3))
+    rcentre = np.empty((n_regions, 3))
+    jac = np.zeros((1, 12, 12))
+    jacv = np.zeros((1, 12, 12))
+    evaluate_pairs(values.reshape(-1), pair_int, pair_float, offsets, points, normals, areas,
+                   labels, kef, pos, rot, vel, omega, want_jac, work, wrench, pen, pressure,
+                   pforce, rforce, rcentre, jac, jacv)
+    return wrench[0], pen, pressure, pforce, rforce, rcentre, jac[0], jacv[0]
 
 
 @njit(cache=True, fastmath=False)
@@ -294,225 +944,56 @@ def evaluate_kernel(values, origin, inv_h, band, points, normals, areas, labels,
     (wrench (12,) = F_A, T_A, F_B, T_B; penetration (N,) [mm]; pressure (N,) [MPa];
     point_force (N, 3) on B [N]; region_force (R, 3) on B; region_centre (R, 3) [mm] (NaN where a
     region carries no force); jac (12, 12); jac_vel (12, 12)) — see the module docstring.
+
+    Allocates its work buffers (only patch mode needs per-point ones); repeated callers keep a
+    :func:`make_workspace` for :func:`evaluate_kernel_work`, or batch pairs in
+    :func:`evaluate_pairs`.
     """
-    npts = points.shape[0]
-    pen = np.zeros(npts)
-    pressure = np.zeros(npts)
-    pforce = np.zeros((npts, 3))
-    rforce = np.zeros((n_regions, 3))
-    rcentre = np.zeros((n_regions, 3))
-    rweight = np.zeros(n_regions)
-    jac = np.zeros((12, 12))
-    jacv = np.zeros((12, 12))
+    work = make_workspace(points.shape[0] if mode == PATCH else 1, n_regions)
+    return evaluate_kernel_work(values, origin, inv_h, band, points, normals, areas, labels,
+                                n_regions, pa, Ra, pb, Rb, va, wa, vb, wb, mode, k, expo, bmax,
+                                dmax, kef, cef, want_jac, work)
 
-    # Pass 1, all points, scalar code only: a helper call with array arguments costs ~150 ns of
-    # reference counting, ten times a distance lookup. Penetrating, facing points are packed
-    # into the compact arrays below (m of them).
-    act = np.empty(npts, dtype=np.int64)
-    X = np.empty((npts, 3))
-    GG = np.empty((npts, 3))
-    NN = np.empty((npts, 3))
-    VR = np.empty((npts, 3))
-    HM = np.empty((npts, 3))
-    GN = np.empty(npts)
-    DEL = np.empty(npts)
-    RATE = np.empty(npts)
-    m = 0
-    for i in range(npts):
-        s0, s1, s2 = points[i, 0], points[i, 1], points[i, 2]
-        x0 = pb[0] + Rb[0, 0] * s0 + Rb[0, 1] * s1 + Rb[0, 2] * s2
-        x1 = pb[1] + Rb[1, 0] * s0 + Rb[1, 1] * s1 + Rb[1, 2] * s2
-        x2 = pb[2] + Rb[2, 0] * s0 + Rb[2, 1] * s1 + Rb[2, 2] * s2
-        r0, r1, r2 = x0 - pa[0], x1 - pa[1], x2 - pa[2]
-        d, gx, gy, gz, hxy, hxz, hyz = _trilinear(
-            values, origin, inv_h, band,
-            Ra[0, 0] * r0 + Ra[1, 0] * r1 + Ra[2, 0] * r2,
-            Ra[0, 1] * r0 + Ra[1, 1] * r1 + Ra[2, 1] * r2,
-            Ra[0, 2] * r0 + Ra[1, 2] * r1 + Ra[2, 2] * r2)
-        if d >= 0.0:
-            continue
-        G0 = Ra[0, 0] * gx + Ra[0, 1] * gy + Ra[0, 2] * gz
-        G1 = Ra[1, 0] * gx + Ra[1, 1] * gy + Ra[1, 2] * gz
-        G2 = Ra[2, 0] * gx + Ra[2, 1] * gy + Ra[2, 2] * gz
-        gn = np.sqrt(G0 * G0 + G1 * G1 + G2 * G2)
-        if gn < 1e-12:  # clamped deep region: no direction to push along
-            continue
-        n0, n1, n2 = G0 / gn, G1 / gn, G2 / gn
-        q0, q1, q2 = normals[i, 0], normals[i, 1], normals[i, 2]
-        facing = ((Rb[0, 0] * q0 + Rb[0, 1] * q1 + Rb[0, 2] * q2) * n0
-                  + (Rb[1, 0] * q0 + Rb[1, 1] * q1 + Rb[1, 2] * q2) * n1
-                  + (Rb[2, 0] * q0 + Rb[2, 1] * q1 + Rb[2, 2] * q2) * n2)
-        if facing >= 0.0:
-            continue
-        b0, b1, b2 = x0 - pb[0], x1 - pb[1], x2 - pb[2]
-        v0 = vb[0] + wb[1] * b2 - wb[2] * b1 - (va[0] + wa[1] * r2 - wa[2] * r1)
-        v1 = vb[1] + wb[2] * b0 - wb[0] * b2 - (va[1] + wa[2] * r0 - wa[0] * r2)
-        v2 = vb[2] + wb[0] * b1 - wb[1] * b0 - (va[2] + wa[0] * r1 - wa[1] * r0)
-        act[m] = i
-        X[m, 0], X[m, 1], X[m, 2] = x0, x1, x2
-        GG[m, 0], GG[m, 1], GG[m, 2] = G0, G1, G2
-        NN[m, 0], NN[m, 1], NN[m, 2] = n0, n1, n2
-        VR[m, 0], VR[m, 1], VR[m, 2] = v0, v1, v2
-        HM[m, 0], HM[m, 1], HM[m, 2] = hxy, hxz, hyz
-        GN[m] = gn
-        DEL[m] = -d
-        RATE[m] = -(G0 * v0 + G1 * v1 + G2 * v2)
-        pen[i] = -d
-        m += 1
 
-    # Sums of f and of (x − p_B)×f over the applied forces give the wrench of both bodies.
-    fs0 = fs1 = fs2 = 0.0
-    ts0 = ts1 = ts2 = 0.0
-    # Jacobian work arrays.
-    dX = np.zeros((3, 12))
-    dG = np.zeros((3, 12))
-    ddel = np.zeros(12)
-    drate = np.zeros(12)
-    dn = np.zeros((3, 12))
-    df = np.zeros((3, 12))
-    dfv = np.zeros((3, 12))
-    zero3 = np.zeros((3, 12))
-    w1 = np.zeros((3, 12))
-    w2 = np.zeros((3, 12))
-    dV = np.zeros((3, 12))
-    Hg = np.zeros((3, 3))
-    f = np.empty(3)
+def pair_tables(kernel_args, pair_a, pair_b, moving_a, moving_b):
+    """The pair-dependent arguments of :func:`evaluate_pairs` for the contacts whose
+    :func:`evaluate_kernel` arguments (pose and velocity entries ignored) are ``kernel_args``,
+    body A of pair p being body ``pair_a[p]`` of the state arrays (moving if ``moving_a[p]``),
+    B likewise: ``(grid, pair_int, pair_float, offsets, points, normals, areas, labels, kef)``.
 
-    if mode != PATCH:
-        for j in range(m):
-            i = act[j]
-            if mode == ELEMENT:
-                F, Fd, Fr = _hertz(DEL[j], RATE[j], k, expo, bmax, dmax)
-            else:
-                F, Fd, Fr = _foundation(DEL[j], RATE[j], areas[i], kef[i], cef, dmax)
-            if F == 0.0:
-                continue
-            r = labels[i]
-            f0, f1, f2 = F * NN[j, 0], F * NN[j, 1], F * NN[j, 2]
-            pforce[i, 0], pforce[i, 1], pforce[i, 2] = f0, f1, f2
-            pressure[i] = F / areas[i]
-            rforce[r, 0] += f0
-            rforce[r, 1] += f1
-            rforce[r, 2] += f2
-            rcentre[r, 0] += F * X[j, 0]
-            rcentre[r, 1] += F * X[j, 1]
-            rcentre[r, 2] += F * X[j, 2]
-            rweight[r] += F
-            b0, b1, b2 = X[j, 0] - pb[0], X[j, 1] - pb[1], X[j, 2] - pb[2]
-            fs0 += f0
-            fs1 += f1
-            fs2 += f2
-            ts0 += b1 * f2 - b2 * f1
-            ts1 += b2 * f0 - b0 * f2
-            ts2 += b0 * f1 - b1 * f0
-            if want_jac:
-                _point_derivs(X[j], pa, pb, Ra, GG[j], HM[j], VR[j], wa, wb,
-                              dX, dG, ddel, drate, dV, Hg)
-                _accumulate_point_jacobian(jac, jacv, X[j], NN[j], GN[j], F, Fd, Fr,
-                                           pa, pb, dX, dG, ddel, drate)
-        for r in range(n_regions):
-            for a in range(3):
-                rcentre[r, a] = rcentre[r, a] / rweight[r] if rweight[r] > 0.0 else np.nan
-    else:
-        # PATCH: region sums over the penetrating points, then one force per region.
-        rnormal = np.zeros((n_regions, 3))
-        rdeep = np.full(n_regions, -1)
-        rdelta = np.zeros(n_regions)
-        rrate = np.zeros(n_regions)
-        for j in range(m):
-            r = labels[act[j]]
-            delta = DEL[j]
-            rweight[r] += delta
-            for a in range(3):
-                rcentre[r, a] += delta * X[j, a]
-                rnormal[r, a] += delta * NN[j, a]
-            if delta > rdelta[r]:
-                rdelta[r] = delta
-                rrate[r] = RATE[j]
-                rdeep[r] = j
-        rF = np.zeros(n_regions)
-        rFd = np.zeros(n_regions)
-        rFr = np.zeros(n_regions)
-        rnn = np.zeros(n_regions)
-        for r in range(n_regions):
-            if rdeep[r] >= 0:
-                for a in range(3):
-                    rcentre[r, a] /= rweight[r]
-                nn = np.sqrt(rnormal[r, 0] ** 2 + rnormal[r, 1] ** 2 + rnormal[r, 2] ** 2)
-                rnn[r] = nn
-                for a in range(3):
-                    rnormal[r, a] /= nn
-                rF[r], rFd[r], rFr[r] = _hertz(rdelta[r], rrate[r], k, expo, bmax, dmax)
-            if rF[r] == 0.0:
-                for a in range(3):
-                    rcentre[r, a] = np.nan
-                continue
-            f0, f1, f2 = rF[r] * rnormal[r, 0], rF[r] * rnormal[r, 1], rF[r] * rnormal[r, 2]
-            rforce[r, 0], rforce[r, 1], rforce[r, 2] = f0, f1, f2
-            b0, b1, b2 = rcentre[r, 0] - pb[0], rcentre[r, 1] - pb[1], rcentre[r, 2] - pb[2]
-            fs0 += f0
-            fs1 += f1
-            fs2 += f2
-            ts0 += b1 * f2 - b2 * f1
-            ts1 += b2 * f0 - b0 * f2
-            ts2 += b0 * f1 - b1 * f0
-        for j in range(m):
-            i = act[j]
-            r = labels[i]
-            if rF[r] > 0.0:
-                share = rF[r] * DEL[j] / rweight[r]
-                for a in range(3):
-                    pforce[i, a] = share * rnormal[r, a]
-                pressure[i] = share / areas[i]
-        if want_jac:
-            # Derivatives of the region sums: centroid, normal sum, deepest point's δ and δ̇.
-            dcen = np.zeros((n_regions, 3, 12))
-            dnsum = np.zeros((n_regions, 3, 12))
-            ddeep = np.zeros((n_regions, 12))
-            drdeep = np.zeros((n_regions, 12))
-            for j in range(m):
-                r = labels[act[j]]
-                if rF[r] == 0.0:
-                    continue
-                nj = NN[j]
-                _point_derivs(X[j], pa, pb, Ra, GG[j], HM[j], VR[j], wa, wb,
-                              dX, dG, ddel, drate, dV, Hg)
-                _unit_derivative(nj, GN[j], dG, dn)
-                W = rweight[r]
-                delta = DEL[j]
-                for a in range(3):
-                    for c in range(12):
-                        dxc = (1.0 if c == 6 + a else 0.0) + (dX[a, c] if c >= 9 else 0.0)
-                        dcen[r, a, c] += (delta * dxc + (X[j, a] - rcentre[r, a]) * ddel[c]) / W
-                        dnsum[r, a, c] += delta * dn[a, c] + nj[a] * ddel[c]
-                if j == rdeep[r]:
-                    for c in range(12):
-                        ddeep[r, c] = ddel[c]
-                        drdeep[r, c] = drate[c]
-            nr = np.empty(3)
-            for r in range(n_regions):
-                if rF[r] == 0.0:
-                    continue
-                for a in range(3):
-                    nr[a] = rnormal[r, a]
-                _unit_derivative(nr, rnn[r], dnsum[r], dn)
-                for a in range(3):
-                    f[a] = rF[r] * nr[a]
-                    for c in range(12):
-                        df[a, c] = (nr[a] * (rFd[r] * ddeep[r, c] + rFr[r] * drdeep[r, c])
-                                    + rF[r] * dn[a, c])
-                        dfv[a, c] = nr[a] * rFr[r] * ddeep[r, c]
-                _add_wrench_jacobian(jac, f, rcentre[r], pa, pb, dcen[r], df, True, w1, w2)
-                _add_wrench_jacobian(jacv, f, rcentre[r], pa, pb, zero3, dfv, False, w1, w2)
+    Grids shared by several contacts (the same array, or equal arrays: e.g. the femoral SDF of
+    every femoral contact) are stored once in ``grid``.
+    """
+    grids, starts, pair_int, pair_float = [], [], [], []
+    size = 0
+    for args, a, b, ma, mb in zip(kernel_args, pair_a, pair_b, moving_a, moving_b):
+        values = np.ascontiguousarray(args[0], dtype=np.float32)
+        for j, g in enumerate(grids):
+            if g is values or (g.shape == values.shape and np.array_equal(g, values)):
+                start = starts[j]
+                break
+        else:
+            grids.append(values)
+            starts.append(size)
+            start = size
+            size += values.size
+        nx, ny, nz = values.shape
+        pair_int.append((a, b, int(bool(ma)), int(bool(mb)), args[17], args[8], start, nx, ny,
+                         nz))
+        origin = np.asarray(args[1], dtype=np.float64).reshape(3)
+        pair_float.append((*origin, args[2], args[3], args[18], args[19], args[20], args[21],
+                           args[23]))
+    flat = (np.concatenate([g.ravel() for g in grids]) if grids
+            else np.zeros(8, dtype=np.float32))
 
-    # T_A = −Σ(x − p_A)×f = −(Σ(x − p_B)×f + (p_B − p_A)×F_B): summed about p_B, not the
-    # global origin, so no large moments cancel.
-    d0, d1, d2 = pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]
-    wrench = np.empty(12)
-    wrench[0], wrench[1], wrench[2] = -fs0, -fs1, -fs2
-    wrench[3] = -(ts0 + d1 * fs2 - d2 * fs1)
-    wrench[4] = -(ts1 + d2 * fs0 - d0 * fs2)
-    wrench[5] = -(ts2 + d0 * fs1 - d1 * fs0)
-    wrench[6], wrench[7], wrench[8] = fs0, fs1, fs2
-    wrench[9], wrench[10], wrench[11] = ts0, ts1, ts2
-    return wrench, pen, pressure, pforce, rforce, rcentre, jac, jacv
+    def cat(j, width, dtype=np.float64):
+        if not kernel_args:
+            return np.zeros((0,) + width, dtype=dtype)
+        return np.ascontiguousarray(np.concatenate([a[j] for a in kernel_args]), dtype=dtype)
+
+    offsets = np.concatenate([[0], np.cumsum([len(a[4]) for a in kernel_args])])
+    return (np.ascontiguousarray(flat, dtype=np.float32),
+            np.array(pair_int, dtype=np.int64).reshape(-1, _INT_COLS),
+            np.array(pair_float, dtype=np.float64).reshape(-1, _FLOAT_COLS),
+            offsets.astype(np.int64), cat(4, (3,)), cat(5, (3,)), cat(6, ()),
+            cat(7, (), np.int64), cat(22, ()))

@@ -121,6 +121,9 @@ class MeshContact:
         self._grid = (np.ascontiguousarray(sdf.values, dtype=np.float32),
                       np.ascontiguousarray(sdf.origin, dtype=np.float64),
                       1.0 / float(sdf.spacing), float(sdf.band))
+        # The kernel's work buffers, kept so that an evaluation allocates only its results
+        # (evaluate is therefore not reentrant: one evaluation at a time per object).
+        self._work = _k.make_workspace(n if mode == "patch" else 1, self.n_regions)
 
     def _law_numbers(self, params, mode, cef, cdepth, thickness):
         """(mode id, k, n, B_max, d_max, K per point [N/mm³], c_ef [MPa·s/mm]) for the kernel."""
@@ -180,7 +183,8 @@ class MeshContact:
 
     def evaluate(self, pose_a, pose_b, vel_a, vel_b, want_jacobian=False) -> ContactResult:
         """Forces, torques and per-point output by the compiled kernel."""
-        out = _k.evaluate_kernel(*self.kernel_args(pose_a, pose_b, vel_a, vel_b, want_jacobian))
+        out = _k.evaluate_kernel_work(*self.kernel_args(pose_a, pose_b, vel_a, vel_b,
+                                                        want_jacobian), self._work)
         return _result(out, want_jacobian)
 
     def evaluate_numpy(self, pose_a, pose_b, vel_a, vel_b, want_jacobian=False) -> ContactResult:

@@ -47,7 +47,9 @@ def _foundation(delta, rate, area, kef, cef, dmax):
 
 
 def _point_derivs(x, pa, pb, Ra, G, hm, vrel, wa, wb):
-    """Vectorised kernel._point_derivs: dX, dG (M, 3, 12), dδ, dδ̇ (M, 12)."""
+    """Pose derivatives, column by column (u_A, θ_A, u_B, θ_B), of each point's geometry:
+    dX (the point relative to A, in global), dG (M, 3, 12), dδ, dδ̇ (M, 12). The kernel sums
+    the same derivatives in 3×3 blocks instead (kernel.py's docstring); this is the check."""
     m = len(x)
     ra, rb = x - pa, x - pb
     eye = np.broadcast_to(np.eye(3), (m, 3, 3))

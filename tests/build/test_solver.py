@@ -19,6 +19,9 @@ def test_solver_settings_follow_the_recipe():
     assert ti.numberOfSteps == 1200 and settings_step(ss) == pytest.approx(1e-3)
     assert ti.generalizedAlpha.spectralRadius == pytest.approx(0.7)
     assert ti.newton.useModifiedNewton
+    # Jacobian renewed after 4 unconverged iterations, not 9 (solver.py says why)
+    assert ti.newton.maxModifiedNewtonIterations == 3
+    assert not ti.newton.modifiedNewtonJacUpdatePerStep
     assert ti.newton.relativeTolerance == pytest.approx(1e-6)
     assert ti.computeLoadsJacobian == 2
     assert ti.adaptiveStep and ti.minimumStepSize == pytest.approx(1e-3 / 64)
@@ -27,9 +30,21 @@ def test_solver_settings_follow_the_recipe():
     assert ss.solution.sensors.writePeriod == pytest.approx(5e-3)
 
 
+def test_newton_jacobian_update_settings_pass_through():
+    ss = solver_settings(1.0, 1e-3, max_modified_newton_iterations=8,
+                         jacobian_update_per_step=True)
+    newton = ss.timeIntegration.newton
+    assert newton.maxModifiedNewtonIterations == 8 and newton.modifiedNewtonJacUpdatePerStep
+    assert newton.useModifiedNewton
+
+
 @pytest.mark.parametrize("kwargs", [dict(end_time=1.0, step=0.3), dict(end_time=0.0, step=1e-3),
                                     dict(end_time=1.0, step=1e-3, spectral_radius=1.5),
-                                    dict(end_time=1.0, step=1e-3, loads_jacobian=3)])
+                                    dict(end_time=1.0, step=1e-3, loads_jacobian=3),
+                                    dict(end_time=1.0, step=1e-3,
+                                         max_modified_newton_iterations=-1),
+                                    dict(end_time=1.0, step=1e-3,
+                                         max_modified_newton_iterations=1.5)])
 def test_bad_solver_settings_are_input_errors(kwargs):
     with pytest.raises(InputError):
         solver_settings(**kwargs)

@@ -8,6 +8,7 @@ import pytest
 import trimesh
 
 from kneeexu.contact import MeshContact, build_sdf
+from kneeexu.contact import kernel
 from kneeexu.errors import InputError
 from kneeexu.tissues import elastic_foundation, hertz_contact
 from kneeexu.tissues.elastic_foundation import ElasticFoundationParams
@@ -240,3 +241,100 @@ def test_bad_inputs_are_input_errors(sphere_sdf):
     mc = MeshContact(sphere_sdf, pts, nrm, area, HERTZ)
     with pytest.raises(InputError, match="pose_b"):
         mc.evaluate((Z3, I3), (Z3, np.eye(4)), STILL, STILL)
+
+
+# --- batched evaluation: several pairs per call, fixed bodies, reused buffers ------------------
+
+def _state_arrays(*bodies):
+    """pos, rot, vel, omega (n, ...) of bodies given as ((p, R), (v, ω))."""
+    pos = np.array([p for (p, _), _ in bodies])
+    rot = np.array([r for (_, r), _ in bodies])
+    vel = np.array([v for _, (v, _) in bodies])
+    omega = np.array([w for _, (_, w) in bodies])
+    return pos, rot, vel, omega
+
+
+def _pairs_outputs(n_points, n_regions, n_pairs):
+    """Output arrays for kernel.evaluate_pairs, filled with garbage that must be overwritten."""
+    return (np.full((n_pairs, 12), 7.0), np.full(n_points, 7.0), np.full(n_points, 7.0),
+            np.full((n_points, 3), 7.0), np.full((n_regions, 3), 7.0),
+            np.full((n_regions, 3), 7.0), np.full((n_pairs, 12, 12), 7.0),
+            np.full((n_pairs, 12, 12), 7.0))
+
+
+@pytest.mark.parametrize("mode", list(MODES))
+def test_a_fixed_body_leaves_the_other_bodys_jacobian_block_unchanged(sphere_mesh_sdf, mode):
+    """With body A or B marked fixed the kernel skips that body's rows and columns: they are
+    zero, and the moving body's block equals the full Jacobian's exactly (same sums); forces are
+    unchanged."""
+    mc, pa, pb, va, vb = _general_case(sphere_mesh_sdf, mode)
+    full = mc.evaluate(pa, pb, va, vb, want_jacobian=True)
+    args = mc.kernel_args(pa, pb, va, vb, True)
+    state = _state_arrays((pa, va), (pb, vb))
+    n, r = len(mc.points), mc.n_regions
+    for moving_a, moving_b in ((True, False), (False, True), (False, False)):
+        tables = kernel.pair_tables([args], [0], [1], [moving_a], [moving_b])
+        out = _pairs_outputs(n, r, 1)
+        kernel.evaluate_pairs(*tables, *state, True, kernel.make_workspace(n, r), *out)
+        assert np.array_equal(out[0][0], wrench(full))
+        assert np.array_equal(out[2], full.pressure) and np.array_equal(out[3], full.point_force)
+        keep = [i for i in range(12) if (moving_a if i < 6 else moving_b)]
+        drop = [i for i in range(12) if i not in keep]
+        for got, want in ((out[6][0], full.jacobian), (out[7][0], full.jacobian_velocity)):
+            assert np.array_equal(got[np.ix_(keep, keep)], want[np.ix_(keep, keep)])
+            assert np.all(got[drop, :] == 0.0) and np.all(got[:, drop] == 0.0)
+            if keep:  # the kept block is not trivially zero
+                assert np.abs(got[np.ix_(keep, keep)]).max() > 1e-3 * np.abs(want).max()
+
+
+def test_pairs_in_one_call_equal_single_evaluations(sphere_mesh_sdf, sphere_sdf):
+    """Three pairs (two sharing A's grid, one with another grid; all three modes; two regions
+    each) over three bodies in one evaluate_pairs call give each pair's own results, bit for bit,
+    including its slice of the concatenated point and region outputs."""
+    cases = [_general_case(sphere_mesh_sdf, m) for m in MODES]
+    contacts = [c[0] for c in cases]
+    # The third pair uses the other (exact-sphere) grid: same geometry, different values.
+    c2 = contacts[2]
+    contacts[2] = MeshContact(_shifted(sphere_sdf, np.array([2.0, -7.0, 1.0])), c2.points,
+                              c2.normals, c2.areas, MODES["elastic_foundation"],
+                              mode="elastic_foundation", labels=c2.labels, foundation_damping=0.2)
+    _, pa, pb, va, vb = cases[0]  # all cases share the poses of _general_case
+    shared_b = (pb, vb)
+    third = ((pa[0] + 0.05, pa[1]), (va[0], -va[1]))  # another A for the third pair
+    state = _state_arrays((pa, va), shared_b, third)
+    args = [c.kernel_args(pa, pb, va, vb, True) for c in contacts]
+    tables = kernel.pair_tables(args, [0, 0, 2], [1, 1, 1], [True] * 3, [True] * 3)
+    assert tables[0].size == sphere_mesh_sdf.values.size + sphere_sdf.values.size  # stored once
+    n = sum(len(c.points) for c in contacts)
+    r = sum(c.n_regions for c in contacts)
+    out = _pairs_outputs(n, r, 3)
+    kernel.evaluate_pairs(*tables, *state, True, kernel.make_workspace(n, 2), *out)
+    s = ro = 0
+    for i, (c, (pose_a, vel_a)) in enumerate(zip(contacts, [(pa, va), (pa, va), third])):
+        one = c.evaluate(pose_a, pb, vel_a, vb, want_jacobian=True)
+        e, re = s + len(c.points), ro + c.n_regions
+        assert np.count_nonzero(one.pressure) > 50
+        assert np.array_equal(out[0][i], wrench(one))
+        for got, want in ((out[1][s:e], one.penetration), (out[2][s:e], one.pressure),
+                          (out[3][s:e], one.point_force), (out[4][ro:re], one.region_force),
+                          (out[5][ro:re], one.region_centre), (out[6][i], one.jacobian),
+                          (out[7][i], one.jacobian_velocity)):
+            assert np.array_equal(got, want, equal_nan=True)
+        s, ro = e, re
+
+
+@pytest.mark.parametrize("mode", list(MODES))
+def test_reused_work_buffers_keep_no_state_between_evaluations(sphere_mesh_sdf, mode):
+    """A contact reuses its work buffers: an evaluation after others (in contact, with and
+    without Jacobian, out of contact) equals the same evaluation on a fresh object."""
+    mc, pa, pb, va, vb = _general_case(sphere_mesh_sdf, mode)
+    deeper = (pa[0] - 0.1 * (pb[1] @ np.array([0.0, 0.0, 1.0])), pa[1])
+    mc.evaluate(deeper, pb, va, vb, want_jacobian=True)
+    mc.evaluate((pa[0] + 500.0, pa[1]), pb, va, vb, want_jacobian=True)
+    again = mc.evaluate(pa, pb, va, vb, want_jacobian=True)
+    fresh, *_ = _general_case(sphere_mesh_sdf, mode)
+    ref = fresh.evaluate(pa, pb, va, vb, want_jacobian=True)
+    for name in ("force_a", "torque_a", "force_b", "torque_b", "penetration", "pressure",
+                 "point_force", "region_force", "region_centre", "jacobian",
+                 "jacobian_velocity"):
+        assert np.array_equal(getattr(again, name), getattr(ref, name), equal_nan=True), name
