@@ -184,6 +184,17 @@ _M4 = "float64[:, :, :, ::1]"
 _I = "int64[::1]"
 
 
+@njit(cache=True, fastmath=False, inline="always")
+def _rotated_hessian(out, rot, a, hxy, hxz, hyz):
+    """out = R_A H R_Aᵀ: the field's Hessian in global axes (H has a zero diagonal, trilinear)."""
+    for i in range(3):
+        u0 = rot[a, i, 1] * hxy + rot[a, i, 2] * hxz
+        u1 = rot[a, i, 0] * hxy + rot[a, i, 2] * hyz
+        u2 = rot[a, i, 0] * hxz + rot[a, i, 1] * hyz
+        for j in range(3):
+            out[i, j] = u0 * rot[a, j, 0] + u1 * rot[a, j, 1] + u2 * rot[a, j, 2]
+
+
 @njit(cache=True)
 def make_workspace(max_patch_points, max_regions):
     """Work buffers for :func:`evaluate_pairs`: enough for any pair with at most
@@ -253,13 +264,7 @@ def _point_sums(sums, scr, rot, a, moving_a, moving_b, F, Fd, Fr, gn, n0, n1, n2
     second derivatives in A's frame (A's rotation ``rot[a]``), ρ = b = x − p_B, w = ω_B − ω_A.
     Terms only a fixed body's columns need are skipped (v_rel×G: θ_A; (G×w)×ρ: θ_B).
     ``scr[0:3]``: 3×3 work (H_g, K, K[ρ]×)."""
-    # H_g = R_A H R_Aᵀ (H: zero diagonal, off-diagonal hxy, hxz, hyz).
-    for i in range(3):
-        u0 = rot[a, i, 1] * hxy + rot[a, i, 2] * hxz
-        u1 = rot[a, i, 0] * hxy + rot[a, i, 2] * hyz
-        u2 = rot[a, i, 0] * hxz + rot[a, i, 1] * hyz
-        for j in range(3):
-            scr[0, i, j] = u0 * rot[a, j, 0] + u1 * rot[a, j, 1] + u2 * rot[a, j, 2]
+    _rotated_hessian(scr[0], rot, a, hxy, hxz, hyz)  # H_g
     cg = F / gn
     a0, a1, a2 = Fr * n0, Fr * n1, Fr * n2
     # e = (F/|G|)·H_g n + F_δ·G and h = H_g v_rel: K = (F/|G|)H_g − n⊗e − a⊗h.
@@ -447,12 +452,7 @@ def _patch_point_sums(psums, pvecs, r, scr, rot, a, delta, gn, n0, n1, n2, G0, G
                       hyz, b0, b1, b2, y0, y1, y2):
     """Add one point's terms to region r's patch sums (``_PL``…``_PYGR``, ``pvecs[r]`` = Σδn,
     Σδρ); ρ = b = x − p_B, y = x − c_r. ``scr[0]``: 3×3 work."""
-    for i in range(3):
-        u0 = rot[a, i, 1] * hxy + rot[a, i, 2] * hxz
-        u1 = rot[a, i, 0] * hxy + rot[a, i, 2] * hyz
-        u2 = rot[a, i, 0] * hxz + rot[a, i, 1] * hyz
-        for j in range(3):
-            scr[0, i, j] = u0 * rot[a, j, 0] + u1 * rot[a, j, 1] + u2 * rot[a, j, 2]
+    _rotated_hessian(scr[0], rot, a, hxy, hxz, hyz)  # H_g
     s = delta / gn
     hn0 = scr[0, 0, 0] * n0 + scr[0, 0, 1] * n1 + scr[0, 0, 2] * n2  # H_g n
     hn1 = scr[0, 1, 0] * n0 + scr[0, 1, 1] * n1 + scr[0, 1, 2] * n2
@@ -561,12 +561,7 @@ def _patch_jacobian(pt, act, m, labels, n_regions, reg, deep, psums, pvecs, rcen
         b0, b1, b2 = x0 - pb0, x1 - pb1, x2 - pb2
         e0, e1, e2 = x0 - pa0, x1 - pa1, x2 - pa2
         hxy, hxz, hyz = pt[j, _H], pt[j, _H + 1], pt[j, _H + 2]
-        for i in range(3):
-            u0 = rot[a, i, 1] * hxy + rot[a, i, 2] * hxz
-            u1 = rot[a, i, 0] * hxy + rot[a, i, 2] * hyz
-            u2 = rot[a, i, 0] * hxz + rot[a, i, 1] * hyz
-            for c in range(3):
-                HG[i, c] = u0 * rot[a, c, 0] + u1 * rot[a, c, 1] + u2 * rot[a, c, 2]
+        _rotated_hessian(HG, rot, a, hxy, hxz, hyz)
         h0 = HG[0, 0] * v0 + HG[0, 1] * v1 + HG[0, 2] * v2  # H_g v_rel
         h1 = HG[1, 0] * v0 + HG[1, 1] * v1 + HG[1, 2] * v2
         h2 = HG[2, 0] * v0 + HG[2, 1] * v1 + HG[2, 2] * v2
