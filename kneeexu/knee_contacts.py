@@ -75,7 +75,7 @@ class _Fields:
 
     def __call__(self, role: str):
         if role not in self._sdf:
-            self._sdf[role] = build_sdf(self.geometry.surface(role).mesh, spacing=self.spacing,
+            self._sdf[role] = build_sdf(self.geometry.contact_surface(role), spacing=self.spacing,
                                         margin=self.margin)
         return self._sdf[role]
 
@@ -118,12 +118,12 @@ def _scenario_pairs(scenario, geometry, fields, out: KneeContacts, bodies: dict)
                 raise InputError(f"contact '{name}': no body '{body}' in the knee model", key=key)
         sdf = fields(spec.sdf_surface)
         if spec.point_surface == TIBIA_BOTH:
-            targets = [(f"{name}_{side}", geometry.surface(role).mesh) for side, role in SPLIT.items()]
+            targets = [(f"{name}_{side}", role) for side, role in SPLIT.items()]
         else:
-            targets = [(name, b.mesh)]
-        for cname, mesh in targets:
+            targets = [(name, spec.point_surface)]
+        for cname, role in targets:
             if spec.mode == "element" and b.body == "patella":
-                grid = patellar_grid(mesh, cell=spec.element_size)
+                grid = patellar_grid(geometry.surface(role).mesh, cell=spec.element_size)
                 contact = MeshContact(sdf, grid.centres, grid.normals, grid.areas, spec.law,
                                       mode="element")
                 if out.patellofemoral is not None:
@@ -134,7 +134,9 @@ def _scenario_pairs(scenario, geometry, fields, out: KneeContacts, bodies: dict)
                 out.notes.append(f"{cname}: {len(grid)} patellar elements of "
                                  f"{spec.element_size:g} mm, {grid.total_area:.0f} mm² in all")
             else:
-                pts, nrm, area, _ = vertex_points(mesh)
+                # Articular side only: a penetrating point of the far side or the rim walls would
+                # switch its force off and on as its normal turned past the kernel's facing test.
+                pts, nrm, area, _ = vertex_points(geometry.contact_surface(role))
                 contact = MeshContact(sdf, pts, nrm, area, spec.law, mode=spec.mode)
             out.add(cname, contact, a.body, b.body)
             if a.body == "femur" and b.body == "tibia":

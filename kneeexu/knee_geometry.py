@@ -83,6 +83,20 @@ class KneeGeometry:
                                 expected="one of " + ", ".join(self.surfaces))
         return self.surfaces[role]
 
+    def contact_surface(self, role: str) -> trimesh.Trimesh:
+        """The surface a contact's signed-distance field is built from: the mesh itself, or for a
+        closed cartilage solid on a body that also has a ``<body>_bone`` surface, its articular
+        sheet (:func:`kneeexu.anatomy.cartilage.articular_surface`: depth then grows past
+        half the cartilage thickness)."""
+        from .anatomy.cartilage import articular_surface
+        from .anatomy.topology import topology
+
+        s = self.surface(role)
+        bone = f"{s.body}_bone"
+        if role == bone or bone not in self.surfaces or not topology(s.mesh).is_closed:
+            return s.mesh
+        return articular_surface(s.mesh, self.surfaces[bone].mesh, source=s.origin)
+
     def in_femur_frame(self, role: str) -> trimesh.Trimesh:
         """The surface placed at the reference pose, in the femur frame."""
         s = self.surface(role)

@@ -138,3 +138,36 @@ def cartilage_volume_mesh(bone_surface, thickness, *, region=None,
         raise GeometryError(f"{name}: thickened shell is not closed: " + "; ".join(check.problems()),
                             expected="a bone surface whose rim is a set of simple loops")
     return solid
+
+
+# Articular faces sit a cartilage thickness off the bone, facing away from it; the bone-side
+# faces lie on the bone (distance ~0) and the rim walls run across the thickness (normal at right
+# angles to the bone's). The default knee's thinnest cartilage (its rims) is 0.5 mm.
+ARTICULAR_MIN_OFFSET = 0.1  # mm
+ARTICULAR_MIN_COSINE = 0.5
+
+
+def articular_surface(cartilage, bone, *, source: str = "cartilage") -> trimesh.Trimesh:
+    """The articulating side of a closed cartilage solid: the open sheet of its faces that lie
+    at least ARTICULAR_MIN_OFFSET off ``bone`` and whose outward normal points away from it
+    (cosine ≥ ARTICULAR_MIN_COSINE with the direction from the closest bone point).
+
+    Why: the signed distance to a closed shell of thickness t bottoms out at −t/2 mid-shell and
+    then shrinks again, so a contact deeper than t/2 would lose force as it pressed harder
+    (a snap-through Newton cannot follow). Behind the open articular sheet the depth keeps
+    growing into the bone."""
+    if not topology(cartilage).is_closed:
+        raise GeometryError("articular_surface needs a closed cartilage solid", file=source,
+                            expected="a watertight mesh (an open patch already is the surface)")
+    centres = np.asarray(cartilage.triangles_center)
+    normals = face_normals(cartilage) * _orientation_sign(cartilage)
+    closest, dist, _ = trimesh.proximity.closest_point(bone, centres)
+    away = np.einsum("ij,ij->i", centres - closest, normals)
+    keep = (dist >= ARTICULAR_MIN_OFFSET) & (away >= ARTICULAR_MIN_COSINE * dist)
+    if not keep.any():
+        raise GeometryError("no cartilage face lies off the bone and faces away from it",
+                            file=source, expected="cartilage on the outside of its bone")
+    sheet = cartilage.submesh([np.flatnonzero(keep)], append=True, repair=False)
+    if _orientation_sign(cartilage) < 0:
+        sheet.invert()
+    return sheet

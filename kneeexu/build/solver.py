@@ -54,6 +54,14 @@ DEFAULT_NEWTON_ABS_TOL = 1e-6
 # settings differ by <= 2e-9 mm, as much as each differs from full Newton at 1e-9.
 DEFAULT_MAX_MODIFIED_NEWTON_ITERATIONS = 3
 
+# Exudyn's newton.adaptInitialResidual (default True) raises a step's reference residual to the
+# largest residual met in its first iteration. On the knee a first iterate can overshoot into a
+# state with kN contact forces; measured against that, relativeTolerance accepted a state with the
+# patella at 77 m/s (default knee, passive flexion, t = 0.596 s at relative tolerance 1e-7 and
+# t = 0.659 s at 1e-4: one "converged" step, then the blow-up). Off, the residual must fall
+# relative to the step's true starting residual; the same run then passes 0.9 s.
+ADAPT_INITIAL_RESIDUAL = False
+
 
 class SimulationFailed(KneeexuError):
     """A dynamic run failed: numerically even at the smallest step tried, or at once on a
@@ -138,6 +146,7 @@ def solver_settings(end_time: float, step: float, *, spectral_radius: float = 0.
     ti.newton.maxModifiedNewtonIterations = int(max_modified_newton_iterations)
     ti.newton.modifiedNewtonJacUpdatePerStep = bool(jacobian_update_per_step)
     ti.newton.relativeTolerance = float(newton_rel_tol)
+    ti.newton.adaptInitialResidual = ADAPT_INITIAL_RESIDUAL
     ti.newton.absoluteTolerance = float(newton_abs_tol)
     ti.adaptiveStep = bool(adaptive_step)
     ti.minimumStepSize = float(min_step if min_step is not None else step / 64.0)

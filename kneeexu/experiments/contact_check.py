@@ -66,13 +66,14 @@ def setup_pairs(geometry: KneeGeometry, scenario, progress=print) -> list[PairSe
                              key=f"contacts.{name}.point_surface",
                              expected="a surface on " + ", ".join(APPROACH))
         t0 = time.perf_counter()
-        sdf = build_sdf(a.mesh, spacing=scenario.geometry.sdf_spacing,
+        sdf = build_sdf(geometry.contact_surface(spec.sdf_surface),
+                        spacing=scenario.geometry.sdf_spacing,
                         margin=scenario.geometry.sdf_margin)
         if spec.mode == "element":
             grid = patellar_grid(b.mesh, cell=spec.element_size)
             pts, nrm, area, labels = grid.centres, grid.normals, grid.areas, None
         else:
-            pts, nrm, area, comp = vertex_points(b.mesh)
+            pts, nrm, area, comp = vertex_points(geometry.contact_surface(spec.point_surface))
             labels = medial_to_lateral(pts, comp)
         contact = MeshContact(sdf, pts, nrm, area, spec.law, mode=spec.mode, labels=labels)
         progress(f"  {name}: SDF of {spec.sdf_surface} {sdf.shape} ready in "

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 import trimesh
 
-from kneeexu.anatomy.cartilage import (cartilage_volume_mesh, cone_region, face_normals,
-                                       offset_surface, region_faces)
+from kneeexu.anatomy.cartilage import (articular_surface, cartilage_volume_mesh, cone_region,
+                                       face_normals, offset_surface, region_faces)
+from kneeexu.contact.sdf import build_sdf
 from kneeexu.anatomy.mass_properties import mass_properties
 from kneeexu.anatomy.topology import topology
 from kneeexu.errors import GeometryError, InputError
@@ -126,3 +127,28 @@ def test_real_femur_subchondral_bone_is_an_open_patch_offset_by_2mm(jam_knee):
     assert t * bone.area < mp.volume < t * art.area
     print(f"femoral cartilage (built, {t} mm): {mp.volume:.0f} mm³, {mp.mass * 1e6:.1f} g, "
           f"articulating area {art.area:.0f} mm², {folded} folded faces")
+
+
+def test_articular_surface_is_the_top_sheet_and_its_depth_keeps_growing():
+    plate = _plate()
+    solid = cartilage_volume_mesh(plate, 2.0)
+    sheet = articular_surface(solid, plate)
+    assert not topology(sheet).is_closed
+    np.testing.assert_allclose(sheet.vertices[:, 2], 2.0, atol=1e-12)
+    np.testing.assert_allclose(face_normals(sheet), np.tile([0.0, 0.0, 1.0], (len(sheet.faces), 1)),
+                               atol=1e-12)
+    assert sheet.area == pytest.approx(30 * 24, rel=1e-12)
+    # Depth below the articular surface at the plate's centre: the closed shell's field turns
+    # back at mid-thickness (1 mm), the sheet's keeps growing into the bone.
+    z = np.linspace(1.9, -0.5, 13)
+    probe = np.column_stack([np.full_like(z, 15.2), np.full_like(z, 12.3), z])
+    d_sheet, _ = build_sdf(sheet, spacing=0.25, cache=False).query(probe)
+    d_shell, _ = build_sdf(solid, spacing=0.25, cache=False).query(probe)
+    np.testing.assert_allclose(d_sheet, z - 2.0, atol=1e-9)
+    assert d_shell.min() == pytest.approx(-0.9, abs=1e-9)  # at z = 1.1 and 0.9
+    assert d_shell[-1] == pytest.approx(0.5, abs=1e-9)  # below the plate: outside the shell
+
+
+def test_articular_surface_needs_a_closed_solid():
+    with pytest.raises(GeometryError, match="closed cartilage solid"):
+        articular_surface(offset_surface(_plate(), 2.0), _plate(), source="plate.stl")
