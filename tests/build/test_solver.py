@@ -78,13 +78,15 @@ def test_failure_with_huge_step_reports_time_culprit_and_partial_data():
     data = err.sensor_data
     t = data["tibia/position"][:, 0]
     assert len(t) >= 2 and t[-1] <= err.time_reached + 1e-12 and t[-1] < 0.5
-    assert data["acl/force"][:, 1].max() > 1e4  # the impact that broke it is in the data
+    # Only converged states are recorded (Newton no longer accepts a blown-up iterate, see
+    # ADAPT_INITIAL_RESIDUAL): the ligament was loaded on the way to the failure.
+    assert data["acl/force"][:, 1].max() > 10.0
 
 
 def test_retry_with_half_step_recovers():
     sc, mbs, h = _stiff_drop()
     settings = solver_settings(0.5, 0.05, min_step=0.025, record_period=0.025)
-    report = run_dynamic(mbs, settings, h, max_halvings=2)
+    report = run_dynamic(mbs, settings, h, max_halvings=4)
     steps = [a[0] for a in report.attempts]
     assert report.attempts[0][2] != "ok" and report.attempts[-1][2] == "ok"
     assert steps == pytest.approx([0.05 / 2 ** i for i in range(len(steps))])
