@@ -85,8 +85,11 @@ solver:
   record_period: 10 ms
 experiment:
   kind: passive_flexion
-  settle_time: 0.2 s
+  # Our choice (the source gives no rate): slow enough to be nearly quasi-static, peak rate
+  # 3.75 x 120 deg / 4 s = 2 rad/s. Measured on the default knee (issue 3 notes): settle 0.2 s
+  # and a 2 s cycle stopped near 108 deg, settle 0.4 s and 2 s near 113 deg, this near 117 deg.
+  settle_time: 0.4 s
   max_flexion: 120 deg
-  cycle_time: 2 s
+  cycle_time: 4 s
   gravity: true
   pressure_map_angles: [0 deg, 30 deg, 60 deg, 90 deg]

@@ -260,7 +260,8 @@ def run_dynamic(mbs, settings: exu.SimulationSettings, handles: Handles | None =
 
     Each attempt restarts at ``startTime`` (Exudyn resets the sensors), so a retry is a clean
     run at the finer step rather than a patched one. Raises :class:`SimulationFailed` after the
-    last attempt, with the time reached, the culprit and the sensor data recorded so far.
+    last attempt, with the time the last attempt reached, the culprit (in the last attempt's
+    state) and the sensor data of the attempt that got furthest.
     """
     if not mbs.systemIsConsistent:
         if handles is None:
@@ -268,6 +269,7 @@ def run_dynamic(mbs, settings: exu.SimulationSettings, handles: Handles | None =
         else:
             assemble_system(mbs, handles)
     attempts = []
+    best = None  # (time reached, step, sensor data) of the attempt that got furthest
     current = settings
     for halving in range(max_halvings + 1):
         step = settings_step(current)
@@ -292,17 +294,23 @@ def run_dynamic(mbs, settings: exu.SimulationSettings, handles: Handles | None =
             data = sensor_data(mbs, handles) if handles is not None else _all_sensor_data(mbs)
             return RunReport(data, step, attempts, int(it.newtonStepsCount),
                              int(it.newtonJacobiCount), int(it.currentStepIndex), wall)
+        data = sensor_data(mbs, handles) if handles is not None else _all_sensor_data(mbs)
+        if best is None or reached > best[0]:
+            best = (reached, step, data)
         if not retry:
             break
         if halving < max_halvings:
             current = _with_step(current, 0.5)
 
-    data = sensor_data(mbs, handles) if handles is not None else _all_sensor_data(mbs)
     culprit = culprit_report(mbs, handles, data)
+    # A finer retry can fail sooner than a coarser one (another trajectory): keep the data of
+    # the attempt that got furthest, not merely of the last.
+    furthest, furthest_step, data = best
     last_recorded = max((float(d[-1, 0]) for d in data.values() if len(d)), default=float("nan"))
     tried = ", ".join(f"{s:.4g} s → t = {t:.6g} s" for s, t, _ in attempts)
-    message = (f"dynamic simulation failed at t = {reached:.6g} s (last recorded "
-               f"t = {last_recorded:.6g} s) after {len(attempts)} attempt(s) ({tried}): "
-               f"{attempts[-1][2]}; {culprit}")
+    message = (f"dynamic simulation failed at t = {reached:.6g} s after {len(attempts)} "
+               f"attempt(s) ({tried}): {attempts[-1][2]}; {culprit}; data kept from the "
+               f"furthest attempt (step {furthest_step:.4g} s, t = {furthest:.6g} s, last "
+               f"recorded t = {last_recorded:.6g} s)")
     raise SimulationFailed(message, time_reached=reached, attempts=attempts, culprit=culprit,
                            sensor_data=data)

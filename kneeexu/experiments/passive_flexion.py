@@ -146,11 +146,22 @@ class PressureHook:
 
     def __init__(self, pair: str, period: float):
         self.pair, self.period = pair, period
+        self.furthest = ([], [], [])  # the record of the retried attempt that got furthest
+        self.times, self.pressure, self.element_force = [], [], []
         self.reset()
 
     def reset(self):
+        if self.times and (not self.furthest[0] or self.times[-1] > self.furthest[0][-1]):
+            self.furthest = (self.times, self.pressure, self.element_force)
         self.times, self.pressure, self.element_force = [], [], []
         self.next = 0.0
+
+    def longest(self) -> tuple[list, list, list]:
+        """The current record, or that of an earlier attempt if it got further (a failed run
+        keeps the data of its furthest attempt, as :func:`kneeexu.build.run_dynamic` does)."""
+        if self.furthest[0] and (not self.times or self.furthest[0][-1] > self.times[-1]):
+            return self.furthest
+        return self.times, self.pressure, self.element_force
 
     def record(self, system: KneeSystem, t: float) -> None:
         res = system.contact_result(self.pair)
@@ -266,8 +277,9 @@ def _pressure_arrays(system, hook: PressureHook | None, t_end: float | None):
         return None
     if t_end is not None and (not hook.times or hook.times[-1] < t_end - 1e-9):
         hook.record(system, t_end)
-    return (np.asarray(hook.times, float), np.asarray(hook.pressure, float),
-            np.asarray(hook.element_force, float))
+    times, pressure, force = hook.longest() if t_end is None else (
+        hook.times, hook.pressure, hook.element_force)
+    return (np.asarray(times, float), np.asarray(pressure, float), np.asarray(force, float))
 
 
 def _pf_pair(system: KneeSystem, contact_name: str) -> str:

@@ -124,6 +124,10 @@ def test_non_finite_contact_force_is_named_after_all_retries():
     assert 0.015 < err.time_reached < 0.03
     assert "non-finite force: contact 'floor'" in str(err)
     assert len(err.sensor_data["ball/position"]) > 5
+    # The data are those of the attempt that got furthest (recorded every 2 ms at most).
+    furthest = max(r for _, r, _ in err.attempts)
+    assert err.sensor_data["ball/position"][-1, 0] >= furthest - 2e-3 - 1e-12
+    assert "data kept from the furthest attempt" in str(err)
 
 
 def test_run_dynamic_assembles_and_finalizes_a_modified_system():
