@@ -315,7 +315,7 @@ def write_failure(run_dir: Path, run: FlexionRun, exc: SimulationFailed,
                   diagnosis: str = "") -> None:
     """Into ``run_dir``: failure.txt (message, attempts), last_good_state.npz (the last
     converged state: its time, ODE2 coordinates and velocities, every moving body's pose) and
-    the outputs of the data recorded so far (as a finished run writes them, without plots)."""
+    the outputs and plots of the data recorded so far (as a finished run writes them)."""
     from .flexion_outputs import collect, write_outputs
 
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -337,4 +337,4 @@ def write_failure(run_dir: Path, run: FlexionRun, exc: SimulationFailed,
             mbs.GetNodeOutput(h.node, exu.OutputVariableType.RotationMatrix, start)))
     write_arrays(run_dir / "last_good_state.npz", arrays)
     if run.data and min(len(v) for v in run.data.values()) > 0:
-        write_outputs(run_dir, collect(run), f"{system.knee.name} (failed)", plots_too=False)
+        write_outputs(run_dir, collect(run), f"{system.knee.name} (failed)")

@@ -210,3 +210,4 @@ def test_a_diverging_contact_stops_with_a_clear_message_and_leaves_its_data(knee
     table = read_table(tmp_path / "passive_flexion.csv")
     assert table["time"][0] == "s" and table["time"][1][-1] <= 0.03 + 1e-9
     assert len(table["time"][1]) >= 3
+    assert (tmp_path / "bundle_length_vs_flexion.png").stat().st_size > 0  # plots of the part run
