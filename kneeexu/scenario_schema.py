@@ -143,6 +143,77 @@ class PassiveFlexion:
                                                    metadata=_q("rad"))
 
 
+@dataclass(frozen=True)
+class LaxityBushings:
+    """The source's Table 2.1: body–localizer bushing (its rotational part per radian here),
+    marker–localizer bushing during the equilibrium and, softer, during the recorded motion
+    (the source's rotational values then are 0: point springs carry no torque)."""
+
+    body_stiffness: float = field(default=80.0, metadata=_q("N/mm", positive=True))
+    body_rotational_stiffness: float = field(default=572.9577951308232,
+                                             metadata=_q("N*mm/rad", positive=True))
+    equilibrium_marker_stiffness: float = field(default=100.0, metadata=_q("N/mm", positive=True))
+    marker_stiffness: float = field(default=10.0, metadata=_q("N/mm", positive=True))
+    marker_damping: float = field(default=1.0, metadata=_q("N*s/mm", nonnegative=True))
+
+
+@dataclass(frozen=True)
+class ExaminerMotion:
+    """The virtual examiner's laxity test: flexion 0 -> max -> 0 (minimum-jerk halves) with
+    varus-valgus, internal-external rotation and anterior-posterior drawer oscillations on
+    top, faded in and out so that the test starts and ends at the imaging pose. The thigh is
+    swung about a hip centre above the knee (the femur is not still in a lab)."""
+
+    duration: float = field(default=12.0, metadata=_q("s", positive=True))
+    # Held still at the imaging pose before moving (a static trial): the localizer equilibrium
+    # is found from the mean marker positions over it, not from one noisy frame.
+    rest: float = field(default=1.0, metadata=_q("s", positive=True))
+    max_flexion: float = field(default=2.0943951023931953, metadata=_q("rad", positive=True))
+    varus_valgus: float = field(default=0.06981317007977318, metadata=_q("rad", nonnegative=True))
+    internal_external: float = field(default=0.17453292519943295,
+                                     metadata=_q("rad", nonnegative=True))
+    drawer: float = field(default=4.0, metadata=_q("mm", nonnegative=True))
+    thigh_swing: float = field(default=0.2617993877991494, metadata=_q("rad", nonnegative=True))
+    hip_distance: float = field(default=400.0, metadata=_q("mm", positive=True))
+
+
+@dataclass(frozen=True)
+class LabRealism:
+    """What the virtual lab adds to the exact marker paths (kneeexu.virtual_lab.Realism)."""
+
+    rate: float = field(default=100.0, metadata=_q("Hz", positive=True))
+    noise_sd: float = field(default=0.3, metadata=_q("mm", nonnegative=True))
+    dropout_rate: float = field(default=0.2, metadata=_q("1/s", nonnegative=True))
+    dropout_duration: float = field(default=0.05, metadata=_q("s", positive=True))
+    skin_artifact: float = field(default=1.0, metadata=_q("mm", nonnegative=True))
+    misplacement: float = field(default=3.0, metadata=_q("mm", nonnegative=True))
+    misplacement_angle: float = field(default=0.05235987755982988,
+                                      metadata=_q("rad", nonnegative=True))
+    max_gap: float = field(default=0.2, metadata=_q("s", positive=True))
+    # Zero-lag 4th-order Butterworth low-pass applied to the markers before the replay, as labs
+    # do: the replay's marker dampers act on marker velocity, which differentiation makes noisy.
+    filter_cutoff: float = field(default=6.0, metadata=_q("Hz", positive=True))
+    seed: int = 7
+
+
+@dataclass(frozen=True)
+class LaxityCalibration:
+    """Replay a laxity test through localizer bushings and calibrate the tibiofemoral
+    bundles' zero-load lengths (the source's chapter 2)."""
+
+    threshold: float = field(default=50.0, metadata=_q("N", positive=True))
+    target_fraction: float = field(default=0.8, metadata={"range": (0.2, 1.0)})
+    methods: tuple[str, ...] = ("source_rule", "force_law", "illinois")
+    max_iterations: int = field(default=12, metadata={"positive": True})
+    step: float = field(default=2e-3, metadata=_q("s", positive=True))
+    # Put the femur frame's functional flexion axis on the model's (kneeexu.experiments.
+    # functional_axis): undoes most of a misplaced femur localizer. False: the source's way.
+    align_flexion_axis: bool = True
+    bushings: LaxityBushings = field(default_factory=LaxityBushings)
+    examiner: ExaminerMotion = field(default_factory=ExaminerMotion)
+    lab: LabRealism = field(default_factory=LabRealism)
+
+
 class Experiment(LawChoice):
     """``experiment: {kind: <name>, ...}``."""
 
@@ -151,7 +222,8 @@ class Experiment(LawChoice):
 
     @classmethod
     def registry(cls):
-        return {"contact_check": ContactCheck, "passive_flexion": PassiveFlexion}
+        return {"contact_check": ContactCheck, "passive_flexion": PassiveFlexion,
+                "laxity_calibration": LaxityCalibration}
 
 
 @dataclass(frozen=True)

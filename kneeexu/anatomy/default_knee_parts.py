@@ -56,9 +56,10 @@ def tibia_bone() -> Part:
 
 # ----------------------------------------------------------------------------- femoral cartilage
 
-_FC_ROWS = (31, 30)          # polar-angle rows: posterior condyles -> notch front -> trochlea
+_FC_ROWS = (34, 30)          # polar-angle rows: posterior condyles -> notch front -> trochlea
 _FC_COLS = (14, 10, 14)      # medial condyle / notch / lateral condyle columns
-FC_ALPHA_POSTERIOR = -216.0  # posterior end of the condylar cartilage, deg
+FC_ALPHA_POSTERIOR = -230.0  # posterior end of the condylar cartilage, deg (140° behind distal:
+# the tibial plateau reaches about 130° there at 120° flexion)
 
 
 def _fc_alpha_top(z):
