@@ -8,7 +8,9 @@ lab/laxity_truth.json (what the virtual lab recorded and what it did to the mark
 method l0_<method>.csv/.md (imaging length vs final l0, also over the condyle width) and
 convergence_<method>.png (max force per bundle per simulation); methods.md (iterations,
 simulations, wall time side by side); recovery.csv/.md (truth vs recovered l0 per bundle, from
-the force-law method with tightening); bundle_length_vs_flexion.png; summary.json.
+the force-law method with tightening); bundle_length_vs_flexion.png; summary.json; and
+knee_passive_flexion_calibrated.yaml, the passive-flexion scenario with the calibrated l0 of the
+method named by CALIBRATED (run it with scenarios/knee_passive_flexion.py).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from kneeexu.units import from_internal
 
 HERE = Path(__file__).resolve().parent
 RECOVERY = "force_law+tighten"
+CALIBRATED = "illinois"  # the fastest here (benchmarks/calibration.py); source_rule if absent
 
 
 def prepare(path: Path = HERE / "calibrate_laxity.yaml", overrides: dict | None = None):
@@ -84,6 +87,7 @@ def main(path: Path = HERE / "calibrate_laxity.yaml", run: str | None = None,
                         "l0_mm": r.l0, "max_final_force_N": r.final.max_force}
                     for m, (r, _, wall) in results.items()},
         "recovery_error_mm": {row["bundle"]: row["error_mm"] for row in recovery}})
+    _write_calibrated_scenario(run_dir, results, HERE / "knee_passive_flexion.yaml")
     for m, (r, _, wall) in results.items():
         progress(f"  {m}: {'converged' if r.converged else 'NOT converged'} after "
                  f"{r.simulations} simulations, {wall:.1f} s")
@@ -92,6 +96,21 @@ def main(path: Path = HERE / "calibrate_laxity.yaml", run: str | None = None,
              f"rms {np.sqrt(np.mean(err ** 2)):.2f} mm")
     progress(f"done in {time.perf_counter() - t0:.1f} s")
     return run_dir
+
+
+def _write_calibrated_scenario(run_dir: Path, results: dict, base: Path) -> Path:
+    method = CALIBRATED if CALIBRATED in results else next(iter(results))
+    result = results[method][0]
+    lines = [f"# Written by scenarios/calibrate_laxity.py: l0 of the tibiofemoral bundles from "
+             f"the {method} calibration",
+             f"# ({'converged' if result.converged else 'NOT converged'}, "
+             f"{result.simulations} simulations).",
+             f"extends: {base.resolve()}", "name: knee_passive_flexion_calibrated",
+             "ligaments:", "  bundles:"]
+    lines += [f"    {b}: {{l0: {l0:.4f} mm}}" for b, l0 in result.l0.items()]
+    path = run_dir / "knee_passive_flexion_calibrated.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
 
 
 def _write_recovery(run_dir: Path, rows: list, truth) -> None:

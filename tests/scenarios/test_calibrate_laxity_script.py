@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from kneeexu import scenario
 from kneeexu.io.c3d import read_c3d
 from kneeexu.io.trc import read_trc
 from kneeexu.paths import PROJECT_ROOT
@@ -58,6 +59,10 @@ def test_calibration_from_the_recorded_files_recovers_the_truth(tmp_path):
                                "left open: at the start/end") for g in summary["gaps"])
     table = read_table(run / "recovery.csv")
     assert table["error"][0] == "mm" and len(table["error"][1]) == 12
+    calibrated = scenario.load(run / "knee_passive_flexion_calibrated.yaml")
+    assert type(calibrated.experiment).__name__ == "PassiveFlexion"
+    assert calibrated.ligaments.bundles["PCL_AL"].l0 == pytest.approx(
+        summary["methods"]["illinois"]["l0_mm"]["PCL_AL"], abs=1e-3)
     for name in ("l0_source_rule.md", "l0_illinois.csv", "methods.md", "recovery.md",
                  "convergence_illinois.png", "bundle_length_vs_flexion.png",
                  "scenario.resolved.yaml"):
