@@ -66,6 +66,9 @@ import numpy as np
 from numba import njit
 
 PATCH, ELEMENT, ELASTIC_FOUNDATION = 0, 1, 2
+# A point whose normal is within acos(FACING_BAND) ≈ 80° of facing away counts partly (smoothstep
+# of −n_b·n_a over [0, FACING_BAND]), fully beyond.
+FACING_BAND = 0.17
 MODES = {"patch": PATCH, "element": ELEMENT, "elastic_foundation": ELASTIC_FOUNDATION}
 
 
@@ -763,12 +766,19 @@ def evaluate_pairs(grid, pair_int, pair_float, offsets, points, normals, areas, 
                       + (rb20 * q0 + rb21 * q1 + rb22 * q2) * n2)
             if facing >= 0.0:
                 continue
+            # Fade a point in as its normal turns to face the other surface, instead of
+            # switching a penetrating point on at facing = 0 (a force jump Newton cannot cross).
+            # The Jacobian treats the weight as constant: exact wherever facing < -FACING_BAND.
+            fade = 1.0
+            if facing > -FACING_BAND:
+                sf = -facing / FACING_BAND
+                fade = sf * sf * (3.0 - 2.0 * sf)
             b0, b1, b2 = x0 - pb0, x1 - pb1, x2 - pb2
             v0 = vb0 + wb1 * b2 - wb2 * b1 - (va0 + wa1 * r2 - wa2 * r1)
             v1 = vb1 + wb2 * b0 - wb0 * b2 - (va1 + wa2 * r0 - wa0 * r2)
             v2 = vb2 + wb0 * b1 - wb1 * b0 - (va2 + wa0 * r1 - wa1 * r0)
-            delta = -d
-            rate = -(G0 * v0 + G1 * v1 + G2 * v2)
+            delta = -d * fade
+            rate = -(G0 * v0 + G1 * v1 + G2 * v2) * fade
             pen[i] = delta
             if mode == PATCH:
                 act[m] = i

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernel import ELEMENT, PATCH
+from .kernel import ELEMENT, FACING_BAND, PATCH
 from .sdf import trilinear_numpy
 
 
@@ -87,6 +87,12 @@ def _wrench_jacobian(f, at, pa, pb, dat, df, poses):
     return jac
 
 
+def facing_fade(facing):
+    """The kernel's facing weight (:data:`kneeexu.contact.kernel.FACING_BAND`), vectorised."""
+    s = np.clip(-np.asarray(facing, float) / FACING_BAND, 0.0, 1.0)
+    return s * s * (3.0 - 2.0 * s)
+
+
 def evaluate_reference(values, origin, inv_h, band, points, normals, areas, labels, n_regions,
                        pa, Ra, pb, Rb, va, wa, vb, wb, mode, k, expo, bmax, dmax, kef, cef,
                        want_jac):
@@ -104,8 +110,9 @@ def evaluate_reference(values, origin, inv_h, band, points, normals, areas, labe
     idx = np.flatnonzero(active)
     x_, G_, gn_, n_, hm_ = x[idx], G[idx], gn[idx], n[idx], hm[idx]
     vrel = (vb + np.cross(wb, x_ - pb)) - (va + np.cross(wa, x_ - pa))
-    rate = -np.einsum("ij,ij->i", G_, vrel)
-    delta = -d[idx]
+    fade = facing_fade(facing[idx])
+    rate = -np.einsum("ij,ij->i", G_, vrel) * fade
+    delta = -d[idx] * fade
     lab = labels[idx]
 
     pen = np.zeros(npts)
