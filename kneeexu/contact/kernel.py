@@ -74,14 +74,18 @@ MODES = {"patch": PATCH, "element": ELEMENT, "elastic_foundation": ELASTIC_FOUND
 
 @njit(cache=True, fastmath=False, inline="always")
 def _trilinear(values, start, nx, ny, nz, o0, o1, o2, inv_h, band, x, y, z):
-    """(d, gx, gy, gz, hxy, hxz, hyz) at (x, y, z) of the grid ``values[start:]`` (flat, C order,
-    shape (nx, ny, nz), origin o); see sdf.trilinear_numpy (same operations)."""
+    """(d, i, j, k, tx, ty, tz) at (x, y, z) of the grid ``values[start:]`` (flat, C order,
+    shape (nx, ny, nz), origin o): the trilinear interpolant d and its cell and position in it
+    (:func:`_direction` takes them); see sdf.trilinear_numpy (same operations). Outside the grid
+    d = band. The direction g is the trilinearly interpolated nodal gradient (continuous; the
+    Jacobian also uses it for ∂d/∂x, which differs by O(spacing × curvature)), h its
+    symmetrised derivative."""
     fx = (x - o0) * inv_h
     fy = (y - o1) * inv_h
     fz = (z - o2) * inv_h
     if not (fx >= 0.0 and fx <= nx - 1 and fy >= 0.0 and fy <= ny - 1
             and fz >= 0.0 and fz <= nz - 1):
-        return band, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return band, 0, 0, 0, 0.0, 0.0, 0.0
     i = min(int(np.floor(fx)), nx - 2)
     j = min(int(np.floor(fy)), ny - 2)
     k = min(int(np.floor(fz)), nz - 2)
@@ -107,16 +111,58 @@ def _trilinear(values, start, nx, ny, nz, o0, o1, o2, inv_h, band, x, y, z):
     c0 = c00 + ty * (c10 - c00)
     c1 = c01 + ty * (c11 - c01)
     d = c0 + tz * (c1 - c0)
-    ex0 = e00 + ty * (e10 - e00)
-    ex1 = e01 + ty * (e11 - e01)
-    gx = ex0 + tz * (ex1 - ex0)
-    gy = (c10 - c00) + tz * ((c11 - c01) - (c10 - c00))
-    gz = c1 - c0
-    hxy = (e10 - e00) + tz * ((e11 - e01) - (e10 - e00))
-    hxz = ex1 - ex0
-    hyz = (c11 - c01) - (c10 - c00)
+    return d, i, j, k, tx, ty, tz
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def _direction(values, start, nx, ny, nz, inv_h, i, j, k, tx, ty, tz):
+    """(gx, gy, gz, hxx, hyy, hzz, hxy, hxz, hyz) in cell (i, j, k) at (tx, ty, tz); only for
+    penetrating points (it reads 32 nodes where the value reads 8)."""
     ih2 = inv_h * inv_h
-    return d, gx * inv_h, gy * inv_h, gz * inv_h, hxy * ih2, hxz * ih2, hyz * ih2
+    # Direction: the nodal gradients (central differences) interpolated trilinearly, continuous
+    # across cell faces, where the interpolant's own gradient jumps (by degrees where the field
+    # bends: a rim, a ridge), which made the force direction, not its size, jump. Its derivative
+    # J (per grid step²) stands in for the Hessian, symmetrised.
+    w0x, w0y, w0z = 1.0 - tx, 1.0 - ty, 1.0 - tz
+    g0, g1, g2 = 0.0, 0.0, 0.0
+    j00, j01, j02, j10, j11, j12, j20, j21, j22 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    for a in range(2):
+        wx, sx = (tx, 1.0) if a else (w0x, -1.0)
+        for b in range(2):
+            wy, sy = (ty, 1.0) if b else (w0y, -1.0)
+            for c in range(2):
+                wz, sz = (tz, 1.0) if c else (w0z, -1.0)
+                ux, uy, uz = _node_gradient(values, start, nx, ny, nz, i + a, j + b, k + c)
+                w = wx * wy * wz
+                dx, dy, dz = sx * wy * wz, wx * sy * wz, wx * wy * sz
+                g0 += w * ux
+                g1 += w * uy
+                g2 += w * uz
+                j00 += ux * dx
+                j01 += ux * dy
+                j02 += ux * dz
+                j10 += uy * dx
+                j11 += uy * dy
+                j12 += uy * dz
+                j20 += uz * dx
+                j21 += uz * dy
+                j22 += uz * dz
+    return (g0 * inv_h, g1 * inv_h, g2 * inv_h, j00 * ih2, j11 * ih2, j22 * ih2,
+            0.5 * (j01 + j10) * ih2, 0.5 * (j02 + j20) * ih2, 0.5 * (j12 + j21) * ih2)
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def _node_gradient(values, start, nx, ny, nz, i, j, k):
+    """Central-difference gradient (per grid step) at node (i, j, k); one-sided at the edges."""
+    base = start + (i * ny + j) * nz + k
+    sx, sy, sz = ny * nz, nz, 1
+    il, ih = (0, 1) if i == 0 else ((-1, 0) if i == nx - 1 else (-1, 1))
+    jl, jh = (0, 1) if j == 0 else ((-1, 0) if j == ny - 1 else (-1, 1))
+    kl, kh = (0, 1) if k == 0 else ((-1, 0) if k == nz - 1 else (-1, 1))
+    gx = (np.float64(values[base + ih * sx]) - np.float64(values[base + il * sx])) / (ih - il)
+    gy = (np.float64(values[base + jh * sy]) - np.float64(values[base + jl * sy])) / (jh - jl)
+    gz = (np.float64(values[base + kh * sz]) - np.float64(values[base + kl * sz])) / (kh - kl)
+    return gx, gy, gz
 
 
 @njit(cache=True, fastmath=False, inline="always")
@@ -153,9 +199,9 @@ def _foundation(delta, rate, area, kef, cef, dmax):
 
 
 # Work-buffer layout (make_workspace). Patch mode packs a pair's penetrating, facing points into
-# rows of ``pt``: x (3), G (3), n (3), v_rel (3), (hxy, hxz, hyz), |G|, δ, δ̇.
-_X, _G, _N, _VR, _H, _GN, _DEL, _RATE = 0, 3, 6, 9, 12, 15, 16, 17
-_PT_COLS = 18
+# rows of ``pt``: x (3), G (3), n (3), v_rel (3), (hxx, hyy, hzz, hxy, hxz, hyz), |G|, δ, δ̇.
+_X, _G, _N, _VR, _H, _GN, _DEL, _RATE = 0, 3, 6, 9, 12, 18, 19, 20
+_PT_COLS = 21
 # Per-region scalars ``reg`` (patch mode; the first column also in the other modes): weight
 # (Σδ; ΣF outside patch mode), normal sum (3), deepest δ and its δ̇, F, dF/dδ, dF/dδ̇, |normal sum|.
 _RW, _RN, _RDEL, _RRATE, _RF, _RFD, _RFR, _RNN = 0, 1, 4, 5, 6, 7, 8, 9
@@ -188,12 +234,13 @@ _I = "int64[::1]"
 
 
 @njit(cache=True, fastmath=False, inline="always")
-def _rotated_hessian(out, rot, a, hxy, hxz, hyz):
-    """out = R_A H R_Aᵀ: the field's Hessian in global axes (H has a zero diagonal, trilinear)."""
+def _rotated_hessian(out, rot, a, hxx, hyy, hzz, hxy, hxz, hyz):
+    """out = R_A H R_Aᵀ: the field's (symmetric) second derivative in global axes."""
     for i in range(3):
-        u0 = rot[a, i, 1] * hxy + rot[a, i, 2] * hxz
-        u1 = rot[a, i, 0] * hxy + rot[a, i, 2] * hyz
-        u2 = rot[a, i, 0] * hxz + rot[a, i, 1] * hyz
+        r0, r1, r2 = rot[a, i, 0], rot[a, i, 1], rot[a, i, 2]
+        u0 = r0 * hxx + r1 * hxy + r2 * hxz
+        u1 = r0 * hxy + r1 * hyy + r2 * hyz
+        u2 = r0 * hxz + r1 * hyz + r2 * hzz
         for j in range(3):
             out[i, j] = u0 * rot[a, j, 0] + u1 * rot[a, j, 1] + u2 * rot[a, j, 2]
 
@@ -257,17 +304,18 @@ def _add_outer(sums, s, a0, a1, a2, c0, c1, c2):
     sums[s, 2, 2] += a2 * c2
 
 
-@njit(f"void({_M3}, {_M3}, {_M3}, int64, boolean, boolean, " + ", ".join(["float64"] * 22)
+@njit(f"void({_M3}, {_M3}, {_M3}, int64, boolean, boolean, " + ", ".join(["float64"] * 25)
       + ")", cache=True, fastmath=False)
 def _point_sums(sums, scr, rot, a, moving_a, moving_b, F, Fd, Fr, gn, n0, n1, n2, G0, G1, G2,
-                v0, v1, v2, hxy, hxz, hyz, b0, b1, b2, w0, w1, w2):
+                v0, v1, v2, hxx, hyy, hzz, hxy, hxz, hyz, b0, b1, b2, w0, w1, w2):
     """Add one point's terms to the element-mode Jacobian sums (``_SK``…``_FR``).
 
     Point force F·n (dF/dδ = Fd, dF/dδ̇ = Fr), gradient G (|G| = gn), v_rel, the field's mixed
-    second derivatives in A's frame (A's rotation ``rot[a]``), ρ = b = x − p_B, w = ω_B − ω_A.
+    second derivatives (symmetric) in A's frame (A's rotation ``rot[a]``), ρ = b = x − p_B,
+    w = ω_B − ω_A.
     Terms only a fixed body's columns need are skipped (v_rel×G: θ_A; (G×w)×ρ: θ_B).
     ``scr[0:3]``: 3×3 work (H_g, K, K[ρ]×)."""
-    _rotated_hessian(scr[0], rot, a, hxy, hxz, hyz)  # H_g
+    _rotated_hessian(scr[0], rot, a, hxx, hyy, hzz, hxy, hxz, hyz)  # H_g
     cg = F / gn
     a0, a1, a2 = Fr * n0, Fr * n1, Fr * n2
     # e = (F/|G|)·H_g n + F_δ·G and h = H_g v_rel: K = (F/|G|)H_g − n⊗e − a⊗h.
@@ -449,13 +497,13 @@ def _add_wrench_jacobian(jac, p, f0, f1, f2, at0, at1, at2, pa0, pa1, pa2, pb0, 
     _cross_rows(at0 - pb0, at1 - pb1, at2 - pb2, df, jac, p, 9, 1.0)
 
 
-@njit(f"void({_M4}, {_M}, int64, {_M3}, {_M3}, int64, " + ", ".join(["float64"] * 17) + ")",
+@njit(f"void({_M4}, {_M}, int64, {_M3}, {_M3}, int64, " + ", ".join(["float64"] * 20) + ")",
       cache=True, fastmath=False)
-def _patch_point_sums(psums, pvecs, r, scr, rot, a, delta, gn, n0, n1, n2, G0, G1, G2, hxy, hxz,
-                      hyz, b0, b1, b2, y0, y1, y2):
+def _patch_point_sums(psums, pvecs, r, scr, rot, a, delta, gn, n0, n1, n2, G0, G1, G2, hxx, hyy,
+                      hzz, hxy, hxz, hyz, b0, b1, b2, y0, y1, y2):
     """Add one point's terms to region r's patch sums (``_PL``…``_PYGR``, ``pvecs[r]`` = Σδn,
     Σδρ); ρ = b = x − p_B, y = x − c_r. ``scr[0]``: 3×3 work."""
-    _rotated_hessian(scr[0], rot, a, hxy, hxz, hyz)  # H_g
+    _rotated_hessian(scr[0], rot, a, hxx, hyy, hzz, hxy, hxz, hyz)  # H_g
     s = delta / gn
     hn0 = scr[0, 0, 0] * n0 + scr[0, 0, 1] * n1 + scr[0, 0, 2] * n2  # H_g n
     hn1 = scr[0, 1, 0] * n0 + scr[0, 1, 1] * n1 + scr[0, 1, 2] * n2
@@ -530,7 +578,8 @@ def _patch_jacobian(pt, act, m, labels, n_regions, reg, deep, psums, pvecs, rcen
             continue
         _patch_point_sums(psums, pvecs, r, scr, rot, a, pt[j, _DEL], pt[j, _GN], pt[j, _N],
                           pt[j, _N + 1], pt[j, _N + 2], pt[j, _G], pt[j, _G + 1], pt[j, _G + 2],
-                          pt[j, _H], pt[j, _H + 1], pt[j, _H + 2], pt[j, _X] - pb0,
+                          pt[j, _H], pt[j, _H + 1], pt[j, _H + 2], pt[j, _H + 3],
+                          pt[j, _H + 4], pt[j, _H + 5], pt[j, _X] - pb0,
                           pt[j, _X + 1] - pb1, pt[j, _X + 2] - pb2,
                           pt[j, _X] - rcentre[ro + r, 0], pt[j, _X + 1] - rcentre[ro + r, 1],
                           pt[j, _X + 2] - rcentre[ro + r, 2])
@@ -563,8 +612,8 @@ def _patch_jacobian(pt, act, m, labels, n_regions, reg, deep, psums, pvecs, rcen
         v0, v1, v2 = pt[j, _VR], pt[j, _VR + 1], pt[j, _VR + 2]
         b0, b1, b2 = x0 - pb0, x1 - pb1, x2 - pb2
         e0, e1, e2 = x0 - pa0, x1 - pa1, x2 - pa2
-        hxy, hxz, hyz = pt[j, _H], pt[j, _H + 1], pt[j, _H + 2]
-        _rotated_hessian(HG, rot, a, hxy, hxz, hyz)
+        _rotated_hessian(HG, rot, a, pt[j, _H], pt[j, _H + 1], pt[j, _H + 2], pt[j, _H + 3],
+                         pt[j, _H + 4], pt[j, _H + 5])
         h0 = HG[0, 0] * v0 + HG[0, 1] * v1 + HG[0, 2] * v2  # H_g v_rel
         h1 = HG[1, 0] * v0 + HG[1, 1] * v1 + HG[1, 2] * v2
         h2 = HG[2, 0] * v0 + HG[2, 1] * v1 + HG[2, 2] * v2
@@ -746,13 +795,15 @@ def evaluate_pairs(grid, pair_int, pair_float, offsets, points, normals, areas, 
             x1 = pb1 + rb10 * s0 + rb11 * s1 + rb12 * s2
             x2 = pb2 + rb20 * s0 + rb21 * s1 + rb22 * s2
             r0, r1, r2 = x0 - pa0, x1 - pa1, x2 - pa2
-            d, gx, gy, gz, hxy, hxz, hyz = _trilinear(
+            d, ci, cj, ck, tx, ty, tz = _trilinear(
                 grid, start, nx, ny, nz, o0, o1, o2, inv_h, band,
                 ra00 * r0 + ra10 * r1 + ra20 * r2,
                 ra01 * r0 + ra11 * r1 + ra21 * r2,
                 ra02 * r0 + ra12 * r1 + ra22 * r2)
             if d >= 0.0:
                 continue
+            gx, gy, gz, hxx, hyy, hzz, hxy, hxz, hyz = _direction(
+                grid, start, nx, ny, nz, inv_h, ci, cj, ck, tx, ty, tz)
             G0 = ra00 * gx + ra01 * gy + ra02 * gz
             G1 = ra10 * gx + ra11 * gy + ra12 * gz
             G2 = ra20 * gx + ra21 * gy + ra22 * gz
@@ -786,7 +837,8 @@ def evaluate_pairs(grid, pair_int, pair_float, offsets, points, normals, areas, 
                 pt[m, _G], pt[m, _G + 1], pt[m, _G + 2] = G0, G1, G2
                 pt[m, _N], pt[m, _N + 1], pt[m, _N + 2] = n0, n1, n2
                 pt[m, _VR], pt[m, _VR + 1], pt[m, _VR + 2] = v0, v1, v2
-                pt[m, _H], pt[m, _H + 1], pt[m, _H + 2] = hxy, hxz, hyz
+                pt[m, _H], pt[m, _H + 1], pt[m, _H + 2] = hxx, hyy, hzz
+                pt[m, _H + 3], pt[m, _H + 4], pt[m, _H + 5] = hxy, hxz, hyz
                 pt[m, _GN] = gn
                 pt[m, _DEL] = delta
                 pt[m, _RATE] = rate
@@ -817,7 +869,8 @@ def evaluate_pairs(grid, pair_int, pair_float, offsets, points, normals, areas, 
             ts2 += b0 * f1 - b1 * f0
             if jac_on:
                 _point_sums(sums, scr, rot, a, moving_a, moving_b, F, Fd, Fr, gn, n0, n1, n2,
-                            G0, G1, G2, v0, v1, v2, hxy, hxz, hyz, b0, b1, b2, w0, w1, w2)
+                            G0, G1, G2, v0, v1, v2, hxx, hyy, hzz, hxy, hxz, hyz, b0, b1, b2,
+                            w0, w1, w2)
                 fr += f0 * b0 + f1 * b1 + f2 * b2
 
         if mode != PATCH:

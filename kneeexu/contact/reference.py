@@ -55,9 +55,10 @@ def _point_derivs(x, pa, pb, Ra, G, hm, vrel, wa, wb):
     eye = np.broadcast_to(np.eye(3), (m, 3, 3))
     dX = np.concatenate([-eye, _skew(ra), eye, -_skew(rb)], axis=2)
     Hl = np.zeros((m, 3, 3))
-    Hl[:, 0, 1] = Hl[:, 1, 0] = hm[:, 0]
-    Hl[:, 0, 2] = Hl[:, 2, 0] = hm[:, 1]
-    Hl[:, 1, 2] = Hl[:, 2, 1] = hm[:, 2]
+    Hl[:, 0, 0], Hl[:, 1, 1], Hl[:, 2, 2] = hm[:, 0], hm[:, 1], hm[:, 2]
+    Hl[:, 0, 1] = Hl[:, 1, 0] = hm[:, 3]
+    Hl[:, 0, 2] = Hl[:, 2, 0] = hm[:, 4]
+    Hl[:, 1, 2] = Hl[:, 2, 1] = hm[:, 5]
     Hg = np.einsum("ij,mjk,lk->mil", Ra, Hl, Ra)
     dG = Hg @ dX
     dG[:, :, 3:6] -= _skew(G)

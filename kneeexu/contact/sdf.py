@@ -108,10 +108,25 @@ class SignedDistanceField:
         return cls(**fields_, from_cache=True, build_seconds=time.perf_counter() - t0)
 
 
+def _node_gradient_numpy(v, i, j, k):
+    """Central-difference gradients (per grid step) at nodes (i, j, k); one-sided at edges."""
+    out = []
+    for axis, idx in enumerate((i, j, k)):
+        n = v.shape[axis]
+        lo, hi = np.maximum(idx - 1, 0), np.minimum(idx + 1, n - 1)
+        at = [i, j, k]
+        at_hi, at_lo = list(at), list(at)
+        at_hi[axis], at_lo[axis] = hi, lo
+        out.append((v[tuple(at_hi)].astype(float) - v[tuple(at_lo)].astype(float)) / (hi - lo))
+    return np.stack(out, axis=1)
+
+
 def trilinear_numpy(values, origin, inv_h, band, p):
-    """Trilinear interpolant at points ``p`` (N, 3): distance (N,), gradient (N, 3) [1/mm·mm],
-    and its mixed second derivatives (N, 3) = (d²/dxdy, d²/dxdz, d²/dydz) [1/mm]; the pure
-    second derivatives of a trilinear interpolant are zero. Outside the grid: +band, 0, 0.
+    """Trilinear interpolant at points ``p`` (N, 3): distance (N,), direction (N, 3) [1/mm·mm]
+    and second derivatives (N, 6) = (xx, yy, zz, xy, xz, yz) [1/mm]. The direction is the
+    trilinear interpolation of the nodes' central-difference gradients: continuous across cells,
+    equal to the interpolant's gradient up to O(spacing × curvature); the second derivatives are
+    its derivative, symmetrised. Outside the grid: +band, 0, 0.
     """
     shape = np.asarray(values.shape)
     f = (p - origin) * inv_h
@@ -141,16 +156,24 @@ def trilinear_numpy(values, origin, inv_h, band, p):
     c0 = c00 + ty * (c10 - c00)
     c1 = c01 + ty * (c11 - c01)
     d = c0 + tz * (c1 - c0)
-    ex0 = e00 + ty * (e10 - e00)
-    ex1 = e01 + ty * (e11 - e01)
-    gx = ex0 + tz * (ex1 - ex0)
-    gy = (c10 - c00) + tz * ((c11 - c01) - (c10 - c00))
-    gz = c1 - c0
-    hxy = (e10 - e00) + tz * ((e11 - e01) - (e10 - e00))
-    hxz = ex1 - ex0
-    hyz = (c11 - c01) - (c10 - c00)
-    g = np.stack([gx, gy, gz], axis=1) * inv_h
-    hm = np.stack([hxy, hxz, hyz], axis=1) * (inv_h * inv_h)
+    # The direction is the interpolated nodal gradient (kernel._trilinear says why); its
+    # derivative J, symmetrised, stands in for the Hessian.
+    g = np.zeros((len(p), 3))
+    jac = np.zeros((len(p), 3, 3))
+    for a in range(2):
+        wx, sx = (tx, 1.0) if a else (1 - tx, -1.0)
+        for b in range(2):
+            wy, sy = (ty, 1.0) if b else (1 - ty, -1.0)
+            for c in range(2):
+                wz, sz = (tz, 1.0) if c else (1 - tz, -1.0)
+                u = _node_gradient_numpy(v, i + a, j + b, k + c)
+                g += (wx * wy * wz)[:, None] * u
+                dw = np.stack([sx * wy * wz, wx * sy * wz, wx * wy * sz], axis=1)
+                jac += u[:, :, None] * dw[:, None, :]
+    g *= inv_h
+    sym = 0.5 * (jac + np.swapaxes(jac, 1, 2)) * (inv_h * inv_h)
+    hm = np.stack([sym[:, 0, 0], sym[:, 1, 1], sym[:, 2, 2], sym[:, 0, 1], sym[:, 0, 2],
+                   sym[:, 1, 2]], axis=1)
     d = np.where(inside, d, band)
     g[~inside] = 0.0
     hm[~inside] = 0.0

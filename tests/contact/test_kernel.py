@@ -173,11 +173,12 @@ def test_compiled_equals_numpy_reference(sphere_mesh_sdf, mode):
 def test_jacobians_match_central_differences(sphere_mesh_sdf, mode):
     """Analytic 12×12 pose and velocity Jacobians vs central differences.
 
-    The analytic Jacobian is the exact derivative of the computed forces (normal rotation and
-    δ̇'s pose dependence included). Central differences with h = 1e-6 (mm, rad, mm/s, rad/s)
-    err by ~h²·|F'''| (~1e-12 relative) plus rounding ~1e-16·|F|/h (~1e-10 relative); 1e-6 of the
-    largest entry leaves room for those and still catches any missing term: in this case the
-    normal's rotation contributes 7–30 % of the largest entry and δ̇'s pose dependence 0.1–1 %.
+    The analytic Jacobian differentiates the computed forces with the field's direction (the
+    interpolated nodal gradient, continuous) standing in for the trilinear value's gradient in
+    ∂δ/∂x, and the direction's symmetrised derivative for the Hessian: on this 0.5 mm grid
+    around a 6 mm sphere that costs 0.1–0.9 % of the largest entry (measured). 2 % leaves room
+    for that and still catches any missing term: the normal's rotation contributes 7–30 % of
+    the largest entry. The velocity Jacobian has no field derivatives and stays exact (1e-6).
     """
     mc, pa, pb, va, vb = _general_case(sphere_mesh_sdf, mode)
     res = mc.evaluate(pa, pb, va, vb, want_jacobian=True)
@@ -191,10 +192,10 @@ def test_jacobians_match_central_differences(sphere_mesh_sdf, mode):
         return wrench(mc.evaluate(pa, pb, (va[0] + q[0:3], va[1] + q[3:6]),
                                   (vb[0] + q[6:9], vb[1] + q[9:12])))
 
-    for fn, analytic in ((w_pose, res.jacobian), (w_vel, res.jacobian_velocity)):
+    for fn, analytic, tol in ((w_pose, res.jacobian, 2e-2), (w_vel, res.jacobian_velocity, 1e-6)):
         fd = np.stack([(fn(h * e) - fn(-h * e)) / (2 * h) for e in np.eye(12)], axis=1)
         err = np.abs(fd - analytic).max()
-        assert err <= 1e-6 * np.abs(fd).max(), (mode, err, np.abs(fd).max())
+        assert err <= tol * np.abs(fd).max(), (mode, err, np.abs(fd).max())
     assert np.array_equal(res.jacobian_a_wrt_b, res.jacobian[0:6, 6:12])
 
 

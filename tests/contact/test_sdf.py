@@ -87,16 +87,30 @@ def test_open_surface_sign_rule_at_the_rim():
     assert g[1] == pytest.approx([0.0, 0.0, 1.0], abs=1e-6)
 
 
-def test_gradient_is_the_interpolants_derivative_and_outside_is_clamped():
+def test_direction_is_continuous_close_to_the_gradient_and_outside_is_clamped():
     sdf = build_sdf(trimesh.creation.icosphere(subdivisions=3, radius=6.0), spacing=0.5,
                     margin=2.0, band=2.0, cache=False)
     rng = np.random.default_rng(3)
-    p = rng.uniform(-6.5, 6.5, (200, 3))
+    # Within 1 mm of the surface, where contacts look (the band clamp is 2 mm away).
+    p = rng.normal(size=(400, 3))
+    p *= (6.0 + rng.uniform(-1.0, 1.0, (400, 1))) / np.linalg.norm(p, axis=1, keepdims=True)
     _, g = sdf.query(p)
     h = 1e-6
     fd = np.stack([(sdf.query(p + h * e)[0] - sdf.query(p - h * e)[0]) / (2 * h)
                    for e in np.eye(3)], axis=1)
-    assert np.abs(fd - g).max() < 1e-6
+    # The interpolated nodal gradient differs from the trilinear value's own gradient by
+    # O(spacing x curvature) = 0.5 mm / 6 mm here.
+    assert np.abs(fd - g).max() < 0.15
+    np.testing.assert_allclose(np.linalg.norm(g, axis=1), 1.0, atol=0.05)
+    # Continuous across a grid plane x = const, where the trilinear gradient jumps.
+    on_plane = p.copy()
+    on_plane[:, 0] = sdf.origin[0] + 0.5 * np.round((p[:, 0] - sdf.origin[0]) / 0.5)
+    eps = np.array([1e-9, 0.0, 0.0])
+    (d_lo, g_lo), (d_hi, g_hi) = sdf.query(on_plane - eps), sdf.query(on_plane + eps)
+    assert np.abs(g_hi - g_lo).max() < 1e-6 and np.abs(d_hi - d_lo).max() < 1e-6
+    fd_lo = (sdf.query(on_plane - eps)[0] - sdf.query(on_plane - 2 * eps * 1e3)[0]) / (2e-6 - 1e-9)
+    fd_hi = (sdf.query(on_plane + 2 * eps * 1e3)[0] - sdf.query(on_plane + eps)[0]) / (2e-6 - 1e-9)
+    assert np.abs(fd_hi - fd_lo).max() > 1e-3  # the value's own slope does jump there
     d, g = sdf.query([[100.0, 0.0, 0.0]])
     assert d[0] == 2.0 and np.all(g == 0.0)
 
