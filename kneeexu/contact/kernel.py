@@ -4,20 +4,21 @@ Units: mm, N, s, MPa (N/mm²); poses: position [mm] and rotation matrix (body �
 velocities: linear [mm/s] of the body's reference point, angular [rad/s], both in global.
 
 Per point i (s_i in B's frame): x = p_B + R_B s_i (global), x_A = R_Aᵀ(x − p_A), d = φ(x_A) the
-trilinear SDF, G = R_A ∇φ its global gradient, n = G/|G| the contact normal (out of A, towards
-B). Penetration δ = −d where d < 0; its rate δ̇ = −G·v_rel (positive while approaching), with
+trilinear SDF, G = R_A g its global direction (g: the trilinearly interpolated nodal gradient of
+φ, continuous across cells, where ∇φ itself jumps), n = G/|G| the contact normal (out of A,
+towards B). Penetration δ = −d where d < 0; its rate δ̇ = −G·v_rel (positive while approaching), with
 v_rel = (v_B + ω_B×(x − p_B)) − (v_A + ω_A×(x − p_A)) the velocity of B's material point
 relative to A's coincident point; with the unnormalised G this is the exact time derivative of δ.
 A point counts only if B's surface faces A there (R_B n_i · n < 0), so a closed B shell does not
-touch with its back side. The force on B is +f along n at x, the one on A is −f at the same x, so
+touch with its back side; it fades in (δ scaled by a smoothstep) over FACING_BAND. The force on B is +f along n at x, the one on A is −f at the same x, so
 action equals reaction about any point.
 
 Modes (the per-point force F ≥ 0; laws as kneeexu.tissues):
   ELEMENT (1): each point is a Hertz contact, F_i = kδ_iⁿ + B(δ_i)δ̇_i.
   ELASTIC_FOUNDATION (2): F_i = A_i·p_i, p_i = K_i·δ_i + c·S(δ_i)·δ̇_i, K_i = M/h_i with
     M = E(1−ν)/((1+ν)(1−2ν)) and h_i the (per-point) layer thickness; S the cubic step over d_max.
-  PATCH (0): one Hertz force per region label (Adams style): δ_r = max δ_i over the region, δ̇_r
-    the rate at that deepest point, F_r = kδ_rⁿ + B(δ_r)δ̇_r along the δ-weighted mean normal,
+  PATCH (0): one Hertz force per region label (Adams style): δ_r = the soft maximum of δ_i over
+    the region (softmax-weighted mean, PATCH_SOFTNESS), δ̇_r its rate, F_r = kδ_rⁿ + B(δ_r)δ̇_r along the δ-weighted mean normal,
     applied at the δ-weighted centroid c_r = Σδ_i x_i/Σδ_i. Weighting by δ makes c_r and the
     normal continuous as points enter and leave contact (a count-weighted mean would jump). For
     output, F_r is shared among the region's points in proportion to δ_i along the common
@@ -29,10 +30,12 @@ Modes (the per-point force F ≥ 0; laws as kneeexu.tissues):
 Jacobians (want_jac): 12×12 matrices, rows (F_A, T_A, F_B, T_B) (torques about each body's
 reference point), columns (u_A, θ_A, u_B, θ_B): a small global translation of a body and a small
 global rotation about its reference point; ``jac_vel`` has columns (v_A, ω_A, v_B, ω_B). They are
-the exact derivatives of what this kernel computes (the trilinear field's mixed second
-derivatives give the rotation of the normal, and δ̇'s dependence on the pose is included), except
-where the computation itself is not differentiable: a point entering or leaving contact, the F ≥ 0
-clamp, the grid-cell boundaries, and in PATCH mode a change of the deepest point. Nothing is
+the derivatives of what this kernel computes (the direction's derivative gives the rotation of
+the normal, and δ̇'s dependence on the pose is included), with two approximations of
+O(spacing × curvature): the direction G stands in for ∇φ in element-mode ∂δ and in the patch
+centroid/normal sums (the patch depth uses ∇φ itself), and its derivative is symmetrised. Not
+differentiable: a point entering or leaving contact, the F ≥ 0 clamp and the grid-cell
+boundaries (for ∇φ). Nothing is
 neglected because the normal's rotation is not small: 7–30 % of the largest entry in the tests.
 
 How the Jacobians are summed (element and elastic-foundation modes): each column block of a
@@ -74,9 +77,9 @@ MODES = {"patch": PATCH, "element": ELEMENT, "elastic_foundation": ELASTIC_FOUND
 
 @njit(cache=True, fastmath=False, inline="always")
 def _trilinear(values, start, nx, ny, nz, o0, o1, o2, inv_h, band, x, y, z):
-    """(d, i, j, k, tx, ty, tz) at (x, y, z) of the grid ``values[start:]`` (flat, C order,
-    shape (nx, ny, nz), origin o): the trilinear interpolant d and its cell and position in it
-    (:func:`_direction` takes them); see sdf.trilinear_numpy (same operations). Outside the grid
+    """(d, i, j, k, tx, ty, tz, gx, gy, gz) at (x, y, z) of the grid ``values[start:]`` (flat,
+    C order, shape (nx, ny, nz), origin o): the trilinear interpolant d, its cell and position
+    in it (:func:`_direction` takes them) and its own gradient (patch depth's Jacobian); see sdf.trilinear_numpy (same operations). Outside the grid
     d = band. The direction g is the trilinearly interpolated nodal gradient (continuous; the
     Jacobian also uses it for ∂d/∂x, which differs by O(spacing × curvature)), h its
     symmetrised derivative."""
@@ -85,7 +88,7 @@ def _trilinear(values, start, nx, ny, nz, o0, o1, o2, inv_h, band, x, y, z):
     fz = (z - o2) * inv_h
     if not (fx >= 0.0 and fx <= nx - 1 and fy >= 0.0 and fy <= ny - 1
             and fz >= 0.0 and fz <= nz - 1):
-        return band, 0, 0, 0, 0.0, 0.0, 0.0
+        return band, 0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     i = min(int(np.floor(fx)), nx - 2)
     j = min(int(np.floor(fy)), ny - 2)
     k = min(int(np.floor(fz)), nz - 2)
@@ -111,7 +114,12 @@ def _trilinear(values, start, nx, ny, nz, o0, o1, o2, inv_h, band, x, y, z):
     c0 = c00 + ty * (c10 - c00)
     c1 = c01 + ty * (c11 - c01)
     d = c0 + tz * (c1 - c0)
-    return d, i, j, k, tx, ty, tz
+    ex0 = e00 + ty * (e10 - e00)
+    ex1 = e01 + ty * (e11 - e01)
+    gx = ex0 + tz * (ex1 - ex0)
+    gy = (c10 - c00) + tz * ((c11 - c01) - (c10 - c00))
+    gz = c1 - c0
+    return d, i, j, k, tx, ty, tz, gx * inv_h, gy * inv_h, gz * inv_h
 
 
 @njit(cache=True, fastmath=False, inline="always")
@@ -199,13 +207,21 @@ def _foundation(delta, rate, area, kef, cef, dmax):
 
 
 # Work-buffer layout (make_workspace). Patch mode packs a pair's penetrating, facing points into
-# rows of ``pt``: x (3), G (3), n (3), v_rel (3), (hxx, hyy, hzz, hxy, hxz, hyz), |G|, δ, δ̇.
-_X, _G, _N, _VR, _H, _GN, _DEL, _RATE = 0, 3, 6, 9, 12, 18, 19, 20
-_PT_COLS = 21
+# rows of ``pt``: x (3), G (3), n (3), v_rel (3), (hxx, hyy, hzz, hxy, hxz, hyz), |G|, δ, δ̇,
+# ∂δ_r/∂δ (the point's share of its region's depth).
+_X, _G, _N, _VR, _H, _GN, _DEL, _RATE, _CW, _SW, _EW, _GT = (0, 3, 6, 9, 12, 18, 19, 20, 21, 22,
+                                                             23, 24)
+# _SW: the point's softmax weight s; _EW: ∂δ̇_r/∂δ through the weights; _GT (3): the trilinear
+# value's own gradient, global (∂δ = −G_T·∂x exactly; the shares c_i amplify any error there).
+_PT_COLS = 27
+# Patch depth δ_r: the softmax-weighted mean of the points' δ, weights exp((δ_i − max δ)/τ),
+# instead of the max: equal to it when one point is deepest by more than a few τ, within τ of it
+# otherwise, and smooth where the deepest point changes (the max's kink made Newton cycle).
+PATCH_SOFTNESS = 0.002  # τ [mm]: 1 % of Hertz force at 0.4 mm depth, smooth over 2 µm
 # Per-region scalars ``reg`` (patch mode; the first column also in the other modes): weight
 # (Σδ; ΣF outside patch mode), normal sum (3), deepest δ and its δ̇, F, dF/dδ, dF/dδ̇, |normal sum|.
-_RW, _RN, _RDEL, _RRATE, _RF, _RFD, _RFR, _RNN = 0, 1, 4, 5, 6, 7, 8, 9
-_REG_COLS = 10
+_RW, _RN, _RDEL, _RRATE, _RF, _RFD, _RFR, _RNN, _RSR = 0, 1, 4, 5, 6, 7, 8, 9, 10
+_REG_COLS = 11  # _RSR: Σ s_i δ̇_i
 # 3×3 point sums of the element / elastic-foundation Jacobian (module docstring), ρ = x − p_B,
 # a = F_δ̇·n, q = ρ×a, w = ω_B − ω_A: ΣK, ΣK[ρ]×, Σ[ρ]×K, Σ[ρ]×K[ρ]×, Σa⊗G, Σq⊗G,
 # Σa⊗(v_rel×G), Σq⊗(v_rel×G), Σa⊗((G×w)×ρ), Σq⊗((G×w)×ρ), Σa⊗(G×ρ), Σq⊗(G×ρ), Σf⊗ρ.
@@ -255,7 +271,7 @@ def make_workspace(max_patch_points, max_regions):
     return (np.empty((p, _PT_COLS)), np.empty(p, dtype=np.int64), np.empty((r, _REG_COLS)),
             np.empty(r, dtype=np.int64), np.empty((r, _N_PSUMS, 3, 3)), np.empty((r, 6)),
             np.empty((_N_SUMS, 3, 3)), np.empty((8, 3, 3)), np.empty((8, 3, 12)),
-            np.empty((2, 12)))
+            np.empty((4, 12)))
 
 
 @njit(f"void({_M}, float64, float64, float64, {_M})", cache=True, fastmath=False)
@@ -551,6 +567,126 @@ def _unit_derivative(n0, n1, n2, norm, dv, out):
         out[2, c] = (dv[2, c] - n2 * s) / norm
 
 
+@njit(cache=True, fastmath=False)
+def _soft_depth(pt, act, m, labels, n_regions, reg, deep):
+    """Replace each region's max δ in ``reg`` by the soft depth (PATCH_SOFTNESS), set its rate
+    δ̇_r = Σ c_i δ̇_i and each point's c_i = ∂δ_r/∂δ_i in ``pt[:, _CW]``; the region's _RFD and
+    _RFR slots serve as Σw and Σwδ meanwhile (zero on entry and on return)."""
+    tau = PATCH_SOFTNESS
+    for j in range(m):
+        r = labels[act[j]]
+        w = np.exp((pt[j, _DEL] - reg[r, _RDEL]) / tau)
+        pt[j, _CW] = w
+        reg[r, _RFD] += w            # Σw (the slot is overwritten by _hertz afterwards)
+        reg[r, _RFR] += w * pt[j, _DEL]  # Σwδ
+    for r in range(n_regions):
+        if deep[r] >= 0:
+            reg[r, _RDEL] = reg[r, _RFR] / reg[r, _RFD]
+            reg[r, _RRATE] = 0.0
+    for j in range(m):
+        r = labels[act[j]]
+        sw = pt[j, _CW] / reg[r, _RFD]
+        c = sw * (1.0 + (pt[j, _DEL] - reg[r, _RDEL]) / tau)
+        pt[j, _SW], pt[j, _CW] = sw, c
+        reg[r, _RRATE] += c * pt[j, _RATE]
+        reg[r, _RSR] += sw * pt[j, _RATE]
+    # δ̇_r = Σc_iδ̇_i also moves with the shares c_i(δ): ∂δ̇_r/∂δ_k = (c_k(δ̇_k − Σsδ̇)
+    # + s_k(δ̇_k − δ̇_r))/τ.
+    for j in range(m):
+        r = labels[act[j]]
+        rate = pt[j, _RATE]
+        pt[j, _EW] = (pt[j, _CW] * (rate - reg[r, _RSR])
+                      + pt[j, _SW] * (rate - reg[r, _RRATE])) / tau
+    for r in range(n_regions):
+        reg[r, _RFD], reg[r, _RFR] = 0.0, 0.0
+
+
+@njit(cache=True, fastmath=False)
+def _add_point_rows(rows, coef, ecoef, pt, j, HG, rot, a, moving_a, moving_b, pa0, pa1, pa2,
+                    pb0, pb1, pb2, wa0, wa1, wa2, w0, w1, w2):
+    """rows[0] += coef·∂δ_j, rows[1] += coef·∂δ̇_j + ecoef·∂δ_j over the columns
+    (u_A, θ_A, u_B, θ_B)."""
+    for c in range(12):
+        rows[2, c] = 0.0
+    _point_rows(rows, coef, pt, j, HG, rot, a, moving_a, moving_b, pa0, pa1, pa2, pb0, pb1, pb2,
+                wa0, wa1, wa2, w0, w1, w2)
+    for c in range(12):
+        rows[1, c] += ecoef * rows[2, c]
+
+
+@njit(cache=True, fastmath=False)
+def _point_rows(rows, coef, pt, j, HG, rot, a, moving_a, moving_b, pa0, pa1, pa2, pb0, pb1,
+                pb2, wa0, wa1, wa2, w0, w1, w2):
+    """rows[0] += coef·∂δ_j, rows[1] += coef·∂δ̇_j, rows[2] += ∂δ_j, rows[3] += coef·∂δ̇_j/∂v
+    (which is ∂δ_j/∂x with the direction G in place of the value's gradient)."""
+    x0, x1, x2 = pt[j, _X], pt[j, _X + 1], pt[j, _X + 2]
+    G0, G1, G2 = pt[j, _G], pt[j, _G + 1], pt[j, _G + 2]
+    T0, T1, T2 = pt[j, _GT], pt[j, _GT + 1], pt[j, _GT + 2]
+    v0, v1, v2 = pt[j, _VR], pt[j, _VR + 1], pt[j, _VR + 2]
+    b0, b1, b2 = x0 - pb0, x1 - pb1, x2 - pb2
+    e0, e1, e2 = x0 - pa0, x1 - pa1, x2 - pa2
+    _rotated_hessian(HG, rot, a, pt[j, _H], pt[j, _H + 1], pt[j, _H + 2], pt[j, _H + 3],
+                     pt[j, _H + 4], pt[j, _H + 5])
+    h0 = HG[0, 0] * v0 + HG[0, 1] * v1 + HG[0, 2] * v2  # H_g v_rel
+    h1 = HG[1, 0] * v0 + HG[1, 1] * v1 + HG[1, 2] * v2
+    h2 = HG[2, 0] * v0 + HG[2, 1] * v1 + HG[2, 2] * v2
+    if moving_a:
+        # u_A: δ: G; δ̇: −(−H_g v_rel + G×ω_A). θ_A: δ: −G×r_a; δ̇: −(H_g v_rel)×r_a + v_rel×G
+        rows[0, 0] += coef * T0
+        rows[3, 0] += coef * G0
+        rows[2, 0] += T0
+        rows[0, 1] += coef * T1
+        rows[3, 1] += coef * G1
+        rows[2, 1] += T1
+        rows[0, 2] += coef * T2
+        rows[3, 2] += coef * G2
+        rows[2, 2] += T2
+        rows[1, 0] -= coef * (-h0 + G1 * wa2 - G2 * wa1)
+        rows[1, 1] -= coef * (-h1 + G2 * wa0 - G0 * wa2)
+        rows[1, 2] -= coef * (-h2 + G0 * wa1 - G1 * wa0)
+        rows[0, 3] -= coef * (T1 * e2 - T2 * e1)
+        rows[3, 3] -= coef * (G1 * e2 - G2 * e1)
+        rows[2, 3] -= T1 * e2 - T2 * e1
+        rows[0, 4] -= coef * (T2 * e0 - T0 * e2)
+        rows[3, 4] -= coef * (G2 * e0 - G0 * e2)
+        rows[2, 4] -= T2 * e0 - T0 * e2
+        rows[0, 5] -= coef * (T0 * e1 - T1 * e0)
+        rows[3, 5] -= coef * (G0 * e1 - G1 * e0)
+        rows[2, 5] -= T0 * e1 - T1 * e0
+        rows[1, 3] += coef * (-(h1 * e2 - h2 * e1) + (v1 * G2 - v2 * G1))
+        rows[1, 4] += coef * (-(h2 * e0 - h0 * e2) + (v2 * G0 - v0 * G2))
+        rows[1, 5] += coef * (-(h0 * e1 - h1 * e0) + (v0 * G1 - v1 * G0))
+    if moving_b:
+        # u_B: δ: −G; δ̇: −H_g v_rel + G×ω_A. θ_B: δ: G×ρ; δ̇: (H_g v_rel + G×w)×ρ
+        rows[0, 6] -= coef * T0
+        rows[3, 6] -= coef * G0
+        rows[2, 6] -= T0
+        rows[0, 7] -= coef * T1
+        rows[3, 7] -= coef * G1
+        rows[2, 7] -= T1
+        rows[0, 8] -= coef * T2
+        rows[3, 8] -= coef * G2
+        rows[2, 8] -= T2
+        rows[1, 6] += coef * (-h0 + G1 * wa2 - G2 * wa1)
+        rows[1, 7] += coef * (-h1 + G2 * wa0 - G0 * wa2)
+        rows[1, 8] += coef * (-h2 + G0 * wa1 - G1 * wa0)
+        rows[0, 9] += coef * (T1 * b2 - T2 * b1)
+        rows[3, 9] += coef * (G1 * b2 - G2 * b1)
+        rows[2, 9] += T1 * b2 - T2 * b1
+        rows[0, 10] += coef * (T2 * b0 - T0 * b2)
+        rows[3, 10] += coef * (G2 * b0 - G0 * b2)
+        rows[2, 10] += T2 * b0 - T0 * b2
+        rows[0, 11] += coef * (T0 * b1 - T1 * b0)
+        rows[3, 11] += coef * (G0 * b1 - G1 * b0)
+        rows[2, 11] += T0 * b1 - T1 * b0
+        g0 = h0 + G1 * w2 - G2 * w1
+        g1 = h1 + G2 * w0 - G0 * w2
+        g2 = h2 + G0 * w1 - G1 * w0
+        rows[1, 9] += coef * (g1 * b2 - g2 * b1)
+        rows[1, 10] += coef * (g2 * b0 - g0 * b2)
+        rows[1, 11] += coef * (g0 * b1 - g1 * b0)
+
+
 @njit(f"void({_M}, {_I}, int64, {_I}, int64, {_M}, {_I}, {_M4}, {_M}, {_M}, "
       f"int64, {_M}, {_M3}, {_M}, int64, int64, boolean, boolean, {_M3}, {_M3}, int64, {_M3}, "
       f"{_M3}, {_M})", cache=True, fastmath=False)
@@ -604,19 +740,13 @@ def _patch_jacobian(pt, act, m, labels, n_regions, reg, deep, psums, pvecs, rcen
                 dcen[i, c] = 0.0
                 dnsum[i, c] = 0.0
         for c in range(12):
-            rows[0, c] = 0.0  # ∂δ of the deepest point
-            rows[1, c] = 0.0  # ∂δ̇ of the deepest point
-        j = deep[r]
-        x0, x1, x2 = pt[j, _X], pt[j, _X + 1], pt[j, _X + 2]
-        G0, G1, G2 = pt[j, _G], pt[j, _G + 1], pt[j, _G + 2]
-        v0, v1, v2 = pt[j, _VR], pt[j, _VR + 1], pt[j, _VR + 2]
-        b0, b1, b2 = x0 - pb0, x1 - pb1, x2 - pb2
-        e0, e1, e2 = x0 - pa0, x1 - pa1, x2 - pa2
-        _rotated_hessian(HG, rot, a, pt[j, _H], pt[j, _H + 1], pt[j, _H + 2], pt[j, _H + 3],
-                         pt[j, _H + 4], pt[j, _H + 5])
-        h0 = HG[0, 0] * v0 + HG[0, 1] * v1 + HG[0, 2] * v2  # H_g v_rel
-        h1 = HG[1, 0] * v0 + HG[1, 1] * v1 + HG[1, 2] * v2
-        h2 = HG[2, 0] * v0 + HG[2, 1] * v1 + HG[2, 2] * v2
+            rows[0, c] = 0.0  # ∂δ_r
+            rows[1, c] = 0.0  # ∂δ̇_r
+            rows[3, c] = 0.0  # ∂δ̇_r/∂v
+        for j in range(m):
+            if labels[act[j]] == r and (pt[j, _CW] != 0.0 or pt[j, _EW] != 0.0):
+                _add_point_rows(rows, pt[j, _CW], pt[j, _EW], pt, j, HG, rot, a, moving_a,
+                                moving_b, pa0, pa1, pa2, pb0, pb1, pb2, wa0, wa1, wa2, w0, w1, w2)
         for blk in range(4):  # column blocks u_A, θ_A, u_B, θ_B
             if not (moving_a if blk < 2 else moving_b):
                 continue
@@ -629,12 +759,6 @@ def _patch_jacobian(pt, act, m, labels, n_regions, reg, deep, psums, pvecs, rcen
                         N[i, c] = sign * (psums[r, _PL, i, c] - psums[r, _PNG, i, c])
                     if blk == 2:
                         C[i, i] += 1.0
-                # δ: ∓G; δ̇: ±(−H_g v_rel + G×ω_A)
-                rows[0, col], rows[0, col + 1], rows[0, col + 2] = (-sign * G0, -sign * G1,
-                                                                    -sign * G2)
-                rows[1, col] = sign * (-h0 + G1 * wa2 - G2 * wa1)
-                rows[1, col + 1] = sign * (-h1 + G2 * wa0 - G0 * wa2)
-                rows[1, col + 2] = sign * (-h2 + G0 * wa1 - G1 * wa0)
             elif blk == 1:
                 # c: −(Σy⊗(G×ρ) + Σy⊗G·[d]×)/W;
                 # N: ΣL[ρ]× + ΣL[d]× − [Σδn]× − Σn⊗(G×ρ) − Σn⊗G·[d]×
@@ -648,13 +772,6 @@ def _patch_jacobian(pt, act, m, labels, n_regions, reg, deep, psums, pvecs, rcen
                     for c in range(3):
                         N[i, c] += psums[r, _PLR, i, c] - psums[r, _PNGR, i, c] - T[i, c]
                 _add_skew(N, pvecs[r, 0], pvecs[r, 1], pvecs[r, 2], -1.0)
-                # δ: −G×r_a; δ̇: −(H_g v_rel)×r_a + v_rel×G
-                rows[0, col] = -(G1 * e2 - G2 * e1)
-                rows[0, col + 1] = -(G2 * e0 - G0 * e2)
-                rows[0, col + 2] = -(G0 * e1 - G1 * e0)
-                rows[1, col] = -(h1 * e2 - h2 * e1) + (v1 * G2 - v2 * G1)
-                rows[1, col + 1] = -(h2 * e0 - h0 * e2) + (v2 * G0 - v0 * G2)
-                rows[1, col + 2] = -(h0 * e1 - h1 * e0) + (v0 * G1 - v1 * G0)
             else:
                 # c: (Σy⊗(G×ρ) − [Σδρ]×)/W; N: −ΣL[ρ]× + Σn⊗(G×ρ)
                 for i in range(3):
@@ -665,16 +782,6 @@ def _patch_jacobian(pt, act, m, labels, n_regions, reg, deep, psums, pvecs, rcen
                 for i in range(3):
                     for c in range(3):
                         C[i, c] /= W
-                # δ: G×ρ; δ̇: (H_g v_rel + G×w)×ρ
-                rows[0, col] = G1 * b2 - G2 * b1
-                rows[0, col + 1] = G2 * b0 - G0 * b2
-                rows[0, col + 2] = G0 * b1 - G1 * b0
-                g0 = h0 + G1 * w2 - G2 * w1
-                g1 = h1 + G2 * w0 - G0 * w2
-                g2 = h2 + G0 * w1 - G1 * w0
-                rows[1, col] = g1 * b2 - g2 * b1
-                rows[1, col + 1] = g2 * b0 - g0 * b2
-                rows[1, col + 2] = g0 * b1 - g1 * b0
             for i in range(3):
                 for c in range(3):
                     dcen[i, col + c] = C[i, c]
@@ -684,7 +791,7 @@ def _patch_jacobian(pt, act, m, labels, n_regions, reg, deep, psums, pvecs, rcen
         Fd, Fr = reg[r, _RFD], reg[r, _RFR]
         for c in range(12):
             g = Fd * rows[0, c] + Fr * rows[1, c]
-            gv = Fr * rows[0, c]
+            gv = Fr * rows[3, c]
             df[0, c] = nr0 * g + F * dn[0, c]
             df[1, c] = nr1 * g + F * dn[1, c]
             df[2, c] = nr2 * g + F * dn[2, c]
@@ -795,7 +902,7 @@ def evaluate_pairs(grid, pair_int, pair_float, offsets, points, normals, areas, 
             x1 = pb1 + rb10 * s0 + rb11 * s1 + rb12 * s2
             x2 = pb2 + rb20 * s0 + rb21 * s1 + rb22 * s2
             r0, r1, r2 = x0 - pa0, x1 - pa1, x2 - pa2
-            d, ci, cj, ck, tx, ty, tz = _trilinear(
+            d, ci, cj, ck, tx, ty, tz, tgx, tgy, tgz = _trilinear(
                 grid, start, nx, ny, nz, o0, o1, o2, inv_h, band,
                 ra00 * r0 + ra10 * r1 + ra20 * r2,
                 ra01 * r0 + ra11 * r1 + ra21 * r2,
@@ -835,6 +942,9 @@ def evaluate_pairs(grid, pair_int, pair_float, offsets, points, normals, areas, 
                 act[m] = i
                 pt[m, _X], pt[m, _X + 1], pt[m, _X + 2] = x0, x1, x2
                 pt[m, _G], pt[m, _G + 1], pt[m, _G + 2] = G0, G1, G2
+                pt[m, _GT] = ra00 * tgx + ra01 * tgy + ra02 * tgz
+                pt[m, _GT + 1] = ra10 * tgx + ra11 * tgy + ra12 * tgz
+                pt[m, _GT + 2] = ra20 * tgx + ra21 * tgy + ra22 * tgz
                 pt[m, _N], pt[m, _N + 1], pt[m, _N + 2] = n0, n1, n2
                 pt[m, _VR], pt[m, _VR + 1], pt[m, _VR + 2] = v0, v1, v2
                 pt[m, _H], pt[m, _H + 1], pt[m, _H + 2] = hxx, hyy, hzz
@@ -892,8 +1002,8 @@ def evaluate_pairs(grid, pair_int, pair_float, offsets, points, normals, areas, 
                     reg[r, _RN + c] += delta * pt[j, _N + c]
                 if delta > reg[r, _RDEL]:
                     reg[r, _RDEL] = delta
-                    reg[r, _RRATE] = pt[j, _RATE]
                     deep[r] = j
+            _soft_depth(pt, act, m, labels, n_regions, reg, deep)
             for r in range(n_regions):
                 if deep[r] >= 0:
                     for c in range(3):

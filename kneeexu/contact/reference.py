@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernel import ELEMENT, FACING_BAND, PATCH
+from .kernel import ELEMENT, FACING_BAND, PATCH, PATCH_SOFTNESS
 from .sdf import trilinear_numpy
 
 
@@ -101,7 +101,7 @@ def evaluate_reference(values, origin, inv_h, band, points, normals, areas, labe
     npts = len(points)
     x = pb + points @ Rb.T
     ra_all = x - pa
-    d, g, hm = trilinear_numpy(values, origin, inv_h, band, ra_all @ Ra)
+    d, g, hm, gt = trilinear_numpy(values, origin, inv_h, band, ra_all @ Ra, value_gradient=True)
     G = g @ Ra.T
     gn = np.linalg.norm(G, axis=1)
     active = (d < 0.0) & (gn >= 1e-12)
@@ -161,13 +161,22 @@ def evaluate_reference(values, origin, inv_h, band, points, normals, areas, labe
         sel = np.flatnonzero(lab == r)
         if not len(sel):
             continue
-        deep = sel[np.argmax(delta[sel])]
+        # Soft depth (kernel.PATCH_SOFTNESS): softmax-weighted mean δ, shares c = ∂δ_r/∂δ_i.
+        wts = np.exp((delta[sel] - delta[sel].max()) / PATCH_SOFTNESS)
+        wts /= wts.sum()
+        depth = float(wts @ delta[sel])
+        share_c = wts * (1.0 + (delta[sel] - depth) / PATCH_SOFTNESS)
+        depth_rate = float(share_c @ rate[sel])
+        # δ̇_r also moves with the shares: ∂δ̇_r/∂δ_k (kernel._soft_depth).
+        rate_e = (share_c * (rate[sel] - wts @ rate[sel])
+                  + wts * (rate[sel] - depth_rate)) / PATCH_SOFTNESS
         W = delta[sel].sum()
         c = (delta[sel, None] * x_[sel]).sum(axis=0) / W
         N = (delta[sel, None] * n_[sel]).sum(axis=0)
         nn = np.linalg.norm(N)
         nr = N / nn
-        F, Fd, Fr = (float(v) for v in _hertz(delta[deep], rate[deep], k, expo, bmax, dmax))
+        F, Fd, Fr = (float(v[0]) for v in _hertz(np.array([depth]), np.array([depth_rate]), k,
+                                              expo, bmax, dmax))
         if F == 0.0:
             continue
         fr = F * nr
@@ -185,8 +194,14 @@ def evaluate_reference(values, origin, inv_h, band, points, normals, areas, labe
             dN = (delta[sel, None, None] * dn_all[sel]
                   + n_[sel][:, :, None] * ddel[sel][:, None, :]).sum(axis=0)
             dnr = _unit_derivative(nr[None], np.array([nn]), dN[None])[0]
-            df = nr[:, None] * (Fd * ddel[deep] + Fr * drate[deep])[None, :] + F * dnr
-            dfv = nr[:, None] * (Fr * ddel[deep])[None, :]
+            # The depth's own derivative with the value's exact gradient (the shares amplify
+            # any error in it), as the kernel does.
+            gt_ = (gt[idx] @ Ra.T)[sel]
+            ddel_t = -np.einsum("mi,mic->mc", gt_, dX[sel])
+            ddepth = share_c @ ddel_t
+            ddepth_rate = share_c @ drate[sel] + rate_e @ ddel_t
+            df = nr[:, None] * (Fd * ddepth + Fr * ddepth_rate)[None, :] + F * dnr
+            dfv = nr[:, None] * (Fr * (share_c @ ddel[sel]))[None, :]  # δ̇ = −G·v_rel
             jac += _wrench_jacobian(fr[None], c[None], pa, pb, dcen[None], df[None], True)
             jacv += _wrench_jacobian(fr[None], c[None], pa, pb, np.zeros((1, 3, 12)),
                                      dfv[None], False)

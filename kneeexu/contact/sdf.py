@@ -121,12 +121,13 @@ def _node_gradient_numpy(v, i, j, k):
     return np.stack(out, axis=1)
 
 
-def trilinear_numpy(values, origin, inv_h, band, p):
+def trilinear_numpy(values, origin, inv_h, band, p, value_gradient=False):
     """Trilinear interpolant at points ``p`` (N, 3): distance (N,), direction (N, 3) [1/mm·mm]
     and second derivatives (N, 6) = (xx, yy, zz, xy, xz, yz) [1/mm]. The direction is the
     trilinear interpolation of the nodes' central-difference gradients: continuous across cells,
     equal to the interpolant's gradient up to O(spacing × curvature); the second derivatives are
-    its derivative, symmetrised. Outside the grid: +band, 0, 0.
+    its derivative, symmetrised. Outside the grid: +band, 0, 0. With ``value_gradient`` a
+    fourth array: the trilinear interpolant's own gradient (N, 3) [1].
     """
     shape = np.asarray(values.shape)
     f = (p - origin) * inv_h
@@ -177,7 +178,14 @@ def trilinear_numpy(values, origin, inv_h, band, p):
     d = np.where(inside, d, band)
     g[~inside] = 0.0
     hm[~inside] = 0.0
-    return d, g, hm
+    if not value_gradient:
+        return d, g, hm
+    ex0 = e00 + ty * (e10 - e00)
+    ex1 = e01 + ty * (e11 - e01)
+    gt = np.stack([ex0 + tz * (ex1 - ex0), (c10 - c00) + tz * ((c11 - c01) - (c10 - c00)),
+                   c1 - c0], axis=1) * inv_h
+    gt[~inside] = 0.0
+    return d, g, hm, gt
 
 
 def _pseudo_normals(vertices: np.ndarray, faces: np.ndarray):

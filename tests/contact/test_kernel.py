@@ -48,20 +48,23 @@ def test_patch_sphere_on_plane_is_hertz_at_the_deepest_point(sphere_sdf):
     deepest = res.penetration.max()
     assert deepest == pytest.approx(depth, abs=0.005)  # trilinear error of a R = 20 mm sphere
     f = float(hertz_contact.force(deepest, 0.0, HERTZ))
-    assert np.linalg.norm(res.force_b) == pytest.approx(f, rel=1e-12)
+    # The patch depth is a soft maximum (kernel.PATCH_SOFTNESS τ): a little below the deepest δ,
+    # by up to a few τ where many points lie within τ of it, as near a sphere's apex.
+    f_low = float(hertz_contact.force(deepest - 3 * kernel.PATCH_SOFTNESS, 0.0, HERTZ))
+    assert f_low <= np.linalg.norm(res.force_b) <= f * (1 + 1e-12)
     # Closed form with the geometric depth: F = kδⁿ, error n·Δδ/δ from the interpolation.
     assert f == pytest.approx(HERTZ.stiffness * depth ** HERTZ.exponent, rel=0.03)
     # Direction −z up to the trilinear gradient's error, O(h/R) = 0.025 at worst per point: the
     # points on grid planes take the one-sided gradient of the cell above, a bias the δ-weighted
     # mean does not cancel (measured 0.009 rad).
-    assert np.arccos(-res.force_b[2] / f) < 0.02
+    assert np.arccos(-res.force_b[2] / np.linalg.norm(res.force_b)) < 0.02
     assert res.region_centre[0] == pytest.approx([0.0, 0.0, 0.0], abs=0.02)
     assert res.force_a == pytest.approx(-res.force_b, abs=0.0)
 
     # Approaching at 2 mm/s adds B_max·δ̇ (δ > d_max, so the damping is fully ramped in).
     res_v = mc.evaluate(_sphere_above_plane(depth), (Z3, I3), STILL, (np.array([0, 0, 2.0]), Z3))
-    assert -res_v.force_b[2] == pytest.approx(float(hertz_contact.force(deepest, 2.0, HERTZ)),
-                                              rel=1e-3)  # |∇d| = 1 ± 1e-3 on the grid
+    damping = -res_v.force_b[2] - np.linalg.norm(res.force_b)
+    assert damping == pytest.approx(HERTZ.damping_max * 2.0, rel=1e-3)  # |∇d| = 1 ± 1e-3
     # Separating fast enough, the clamp leaves no pulling force.
     res_s = mc.evaluate(_sphere_above_plane(depth), (Z3, I3), STILL, (np.array([0, 0, -1e4]), Z3))
     assert np.all(res_s.force_b == 0.0) and np.all(np.isnan(res_s.region_centre))
