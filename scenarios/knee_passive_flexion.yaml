@@ -86,9 +86,7 @@ solver:
 experiment:
   kind: passive_flexion
   # Our choice (the source gives no rate): slow enough to be nearly quasi-static, peak rate
-  # 3.75 x 120 deg / 4 s = 2 rad/s. Measured on the default knee (issue 3 notes): settle 0.2 s
-  # and a 2 s cycle stopped near 108 deg, settle 0.4 s and 2 s near 113 deg, this at 114-116 deg
-  # (the patella leaves the trochlea near 100 deg, see README).
+  # 3.75 x 120 deg / 4 s = 2 rad/s. The patella leaves the trochlea near 100 deg (README).
   settle_time: 0.4 s
   max_flexion: 120 deg
   cycle_time: 4 s
