@@ -1,7 +1,6 @@
 """The laxity calibration scenario, end to end in a short form: virtual lab -> files -> replay ->
 calibration -> truth recovery."""
 
-import importlib.util
 import json
 
 import numpy as np
@@ -13,6 +12,8 @@ from kneeexu.io.trc import read_trc
 from kneeexu.paths import PROJECT_ROOT
 from kneeexu.results import read_table
 
+from .scripts import load_script
+
 # 3 s of examination after a 0.5 s rest, to 60 deg flexion. The lab's realism stays the
 # scenario's: 0.3 mm noise, dropouts, 1 mm skin artifact, localizers misplaced by 3 mm / 3 deg.
 SHORT = {"experiment": {"examiner": {"duration": "3 s", "rest": "0.5 s", "max_flexion": "60 deg"},
@@ -22,11 +23,7 @@ OFF = {"lab": {"noise_sd": "0 mm", "dropout_rate": "0 1/s", "skin_artifact": "0 
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location(
-        "calibrate_laxity_script", PROJECT_ROOT / "scenarios" / "calibrate_laxity.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("calibrate_laxity")
 
 
 def _run(tmp_path, overrides):

@@ -1,21 +1,17 @@
 """The contact check scenario script, run end to end in a short form."""
 
-import importlib.util
-
 import pytest
 
 from kneeexu.paths import PROJECT_ROOT
 from kneeexu.results import read_table
 
+from .scripts import load_script
+
 SHORT = {"experiment": {"approach": [0.0, 0.3], "flexion_angles": [0.0]}}
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("contact_check_script",
-                                                  PROJECT_ROOT / "scenarios" / "contact_check.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("contact_check")
 
 
 @pytest.mark.parametrize("name", ["contact_check.yaml", "contact_check_lenhart.yaml"])

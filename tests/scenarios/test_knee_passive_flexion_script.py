@@ -1,6 +1,5 @@
 """The passive flexion scenario script, run end to end in a short form."""
 
-import importlib.util
 import json
 
 import numpy as np
@@ -8,6 +7,8 @@ import pytest
 
 from kneeexu.paths import PROJECT_ROOT
 from kneeexu.results import read_table
+
+from .scripts import load_script
 
 # A tenth of a second of settling and a 3 deg flexion cycle of 0.1 s. Newton tolerance 1e-4
 # as in tests/experiments/test_passive_flexion.py.
@@ -17,11 +18,7 @@ SHORT = {"experiment": {"settle_time": "0.1 s", "cycle_time": "0.1 s", "max_flex
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location(
-        "knee_passive_flexion_script", PROJECT_ROOT / "scenarios" / "knee_passive_flexion.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("knee_passive_flexion")
 
 
 @pytest.mark.parametrize("name", ["knee_passive_flexion.yaml",
