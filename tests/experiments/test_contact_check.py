@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from kneeexu import scenario
+from kneeexu.contact import kernel
 from kneeexu.experiments import contact_check
 from kneeexu.knee_geometry import Pose, lenhart2015
 from kneeexu.paths import PROJECT_ROOT
@@ -46,10 +47,17 @@ def test_patch_mode_applies_k_delta_n_per_region(setup):
     zero = (np.zeros(3), np.zeros(3))
     res = tf.contact.evaluate((pa.translation, pa.rotation), (pose_b.translation, pose_b.rotation),
                               zero, zero)
+    # Per region k·δ_rⁿ with δ_r the soft maximum of the region's depths (kernel.PATCH_SOFTNESS τ,
+    # a few τ below the deepest point at most).
+    tau = kernel.PATCH_SOFTNESS
     for r in range(tf.contact.n_regions):
         dmax = res.penetration[tf.contact.labels == r].max()
-        expect = law.stiffness * dmax ** law.exponent if dmax > 0 else 0.0
-        assert np.linalg.norm(np.nan_to_num(res.region_force[r])) == pytest.approx(expect, rel=1e-9)
+        force = np.linalg.norm(np.nan_to_num(res.region_force[r]))
+        if dmax <= 0:
+            assert force == 0.0
+            continue
+        lo = law.stiffness * max(dmax - 3 * tau, 0.0) ** law.exponent
+        assert lo <= force <= law.stiffness * dmax ** law.exponent * (1 + 1e-12)
     # region 0 is medial (smaller z)
     z = [tf.contact.points[tf.contact.labels == r, 2].mean() for r in range(2)]
     assert z[0] < z[1]
