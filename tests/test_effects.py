@@ -1,0 +1,75 @@
+"""Candidate effects: neutral values change nothing, values change exactly what they name."""
+
+import pytest
+
+from kneeexu import effects, scenario
+from kneeexu.errors import InputError
+from kneeexu.paths import PROJECT_ROOT
+
+FLEXION = PROJECT_ROOT / "scenarios" / "knee_passive_flexion.yaml"
+
+
+@pytest.fixture(scope="module")
+def base():
+    return scenario.load(FLEXION)
+
+
+@pytest.mark.parametrize("name", list(effects.EFFECTS))
+def test_neutral_values_leave_the_scenario_as_it_is(base, name):
+    ov = effects.get(name).overrides(base)
+    assert scenario.to_plain(scenario.load(FLEXION, overrides=ov)) == scenario.to_plain(base)
+
+
+def test_prestrain_shortens_the_group_through_reference_strain_or_l0(base):
+    ov = effects.get("prestrain_cruciates").overrides(base, {"strain": 0.05})
+    sc = scenario.load(FLEXION, overrides=ov)
+    for name in effects.GROUPS["cruciates"]:
+        assert sc.ligaments.bundles[name].reference_strain == pytest.approx(0.05)
+    assert sc.ligaments.bundles["LCL_A"] == base.ligaments.bundles["LCL_A"]
+    # A bundle with an explicit l0 (a calibrated scenario) is shortened directly.
+    calibrated = scenario.load(FLEXION, overrides={"ligaments": {"bundles": {"ACL_AM": {"l0": 33.0}}}})
+    ov = effects.get("prestrain_cruciates").overrides(calibrated, {"strain": 0.05})
+    sc = scenario.load(FLEXION, overrides=effects._merge(
+        {"ligaments": {"bundles": {"ACL_AM": {"l0": 33.0}}}}, ov))
+    assert sc.ligaments.bundles["ACL_AM"].l0 == pytest.approx(33.0 / 1.05)
+
+
+def test_contact_stiffness_and_tone_scale(base):
+    sc = scenario.load(FLEXION, overrides=effects.overrides(
+        base, {"contact_stiffness": {"scale": 2.0}, "quadriceps_tone": {"scale": 0.5}}))
+    for name, pair in sc.contacts.items():
+        assert pair.law.stiffness == pytest.approx(2.0 * base.contacts[name].law.stiffness)
+    assert sc.knee.quadriceps.force_per_line == pytest.approx(3.75)
+
+
+def test_a_comparison_effect_leaves_the_model_alone(base):
+    clock = effects.get("clock_offset")
+    assert clock.comparison and clock.overrides(base, {"offset": 0.1}) == {}
+    assert clock.values({"offset": 0.1}) == {"offset": 0.1}
+
+
+def test_bad_values_are_refused_with_the_effect_and_bounds(base):
+    with pytest.raises(InputError, match="out of bounds") as err:
+        effects.get("prestrain_horns").overrides(base, {"strain": 0.5})
+    assert "prestrain_horns.strain" in str(err.value)
+    with pytest.raises(InputError, match="no parameter"):
+        effects.get("contact_stiffness").values({"factor": 2.0})
+    with pytest.raises(InputError, match="unknown effect"):
+        effects.get("gravity_off")
+    # Two effects changing the same values are refused, not stacked.
+    two = dict(effects.EFFECTS)
+    dup = effects.Effect("stiff_again", "same values again", two["contact_stiffness"].parameters,
+                         two["contact_stiffness"].build)
+    effects.EFFECTS["stiff_again"] = dup
+    try:
+        with pytest.raises(InputError, match="both change"):
+            effects.overrides(base, {"contact_stiffness": {"scale": 2.0},
+                                     "stiff_again": {"scale": 1.5}})
+    finally:
+        del effects.EFFECTS["stiff_again"]
+
+
+def test_parameter_counts_are_declared():
+    # The attribution penalises free parameters: every effect states how many it has.
+    assert all(e.n_parameters >= 1 for e in effects.EFFECTS.values())
+    assert effects.get("prestrain_collaterals").n_parameters == 1
