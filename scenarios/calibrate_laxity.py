@@ -8,7 +8,7 @@ lab/laxity_truth.json (what the virtual lab recorded and what it did to the mark
 method l0_<method>.csv/.md (imaging length vs final l0, also over the condyle width) and
 convergence_<method>.png (max force per bundle per simulation); methods.md (iterations,
 simulations, wall time side by side); recovery.csv/.md (truth vs recovered l0 per bundle, from
-the force-law method with tightening); bundle_length_vs_flexion.png; summary.json; and
+the force-law method with tightening; the CSV's rows follow recovery_bundles.txt); bundle_length_vs_flexion.png; summary.json; and
 knee_passive_flexion_calibrated.yaml, the passive-flexion scenario with the calibrated l0 of the
 method named by CALIBRATED (run it with scenarios/knee_passive_flexion.py).
 """
