@@ -687,10 +687,10 @@ def _point_rows(rows, coef, pt, j, HG, rot, a, moving_a, moving_b, pa0, pa1, pa2
         rows[1, 11] += coef * (g0 * b1 - g1 * b0)
 
 
-@njit(f"void({_M}, {_I}, int64, {_I}, int64, {_M}, {_I}, {_M4}, {_M}, {_M}, "
+@njit(f"void({_M}, {_I}, int64, {_I}, int64, {_M}, {_M4}, {_M}, {_M}, "
       f"int64, {_M}, {_M3}, {_M}, int64, int64, boolean, boolean, {_M3}, {_M3}, int64, {_M3}, "
       f"{_M3}, {_M})", cache=True, fastmath=False)
-def _patch_jacobian(pt, act, m, labels, n_regions, reg, deep, psums, pvecs, rcentre, ro, pos,
+def _patch_jacobian(pt, act, m, labels, n_regions, reg, psums, pvecs, rcentre, ro, pos,
                     rot, omega, a, b, moving_a, moving_b, jac, jacv, p, scr, cols, rows):
     """Patch-mode Jacobians ``jac[p]``, ``jacv[p]`` (zero on entry) of a pair whose m packed
     points are in ``pt`` (region centres from ``rcentre[ro]``).
@@ -1039,7 +1039,7 @@ def evaluate_pairs(grid, pair_int, pair_float, offsets, points, normals, areas, 
                         pforce[i, c] = share * reg[r, _RN + c]
                     pressure[i] = share / areas[i]
             if jac_on:
-                _patch_jacobian(pt, act, m, labels, n_regions, reg, deep, psums, pvecs, rcentre,
+                _patch_jacobian(pt, act, m, labels, n_regions, reg, psums, pvecs, rcentre,
                                 ro, pos, rot, omega, a, b, moving_a, moving_b, jac, jacv, p,
                                 scr, cols, rows)
 

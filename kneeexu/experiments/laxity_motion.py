@@ -19,6 +19,7 @@ frame to be right.
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from ..virtual_lab.localizer import Localizer, localizer_cluster
 from .passive_flexion import minimum_jerk
@@ -31,12 +32,11 @@ TIBIA_LOCALIZER = ((40.0, -120.0, -25.0), (1.0, 0.0, -0.6))
 
 
 def rotation(axis, angle) -> np.ndarray:
-    """Rotation matrices (N, 3, 3) by ``angle`` (N,) [rad] about the unit ``axis`` (Rodrigues)."""
-    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    """Rotation matrices (N, 3, 3) by ``angle`` (N,) [rad] about ``axis`` (3,) or (N, 3)."""
+    a = np.asarray(axis, float)
+    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
     ang = np.atleast_1d(np.asarray(angle, float))
-    k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-    s, c = np.sin(ang)[:, None, None], np.cos(ang)[:, None, None]
-    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
+    return Rotation.from_rotvec(np.broadcast_to(a, (len(ang), 3)) * ang[:, None]).as_matrix()
 
 
 def _fade(t, duration):
@@ -77,7 +77,7 @@ def examiner_path(t, motion, flexion_axis, tibia_pose) -> tuple[np.ndarray, np.n
     # axis (flexed with it): the order a clinician applies them in.
     r_vv = rotation((1.0, 0.0, 0.0), vv)
     long_axis = np.einsum("nij,j->ni", r_flex, (0.0, 1.0, 0.0))
-    r_ie = np.stack([rotation(a, x)[0] for a, x in zip(long_axis, ie)])
+    r_ie = rotation(long_axis, ie)
     r_rel = r_vv @ r_ie @ r_flex
     anterior = np.einsum("nij,j->ni", r_flex, (1.0, 0.0, 0.0))
     p = point + np.einsum("nij,j->ni", r_rel, p0 - point) + drawer[:, None] * anterior

@@ -10,19 +10,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-#: Length units accepted at file boundaries, as mm per unit.
-MM_PER_UNIT = {"mm": 1.0, "cm": 10.0, "m": 1000.0}
-
-
 def mm_per_unit(units: str, *, file=None, key: str = "Units") -> float:
-    """Scale from ``units`` to mm; unknown units raise InputError naming the file and key."""
+    """Scale from a file's length ``units`` (case-insensitive, any length unit of
+    :mod:`kneeexu.units`) to mm; anything else raises InputError naming the file and key."""
     from kneeexu.errors import InputError
+    from kneeexu.units import parse_unit
 
     u = str(units).strip().lower()
-    if u not in MM_PER_UNIT:
+    try:
+        unit = parse_unit(u)
+    except InputError:
+        unit = None
+    if unit is None or tuple(unit.dim) != (1, 0, 0):
         raise InputError(f"unknown units '{units}'", file=file, key=key,
-                         expected="one of " + ", ".join(MM_PER_UNIT))
-    return MM_PER_UNIT[u]
+                         expected="a length unit: mm, cm, m, um or in")
+    return unit.factor
 
 
 @dataclass
