@@ -86,7 +86,7 @@ solver:
 experiment:
   kind: passive_flexion
   # Our choice (the source gives no rate): slow enough to be nearly quasi-static, peak rate
-  # 3.75 x 120 deg / 4 s = 2 rad/s. The patella leaves the trochlea near 100 deg (README).
+  # 3.75 x 120 deg / 4 s = 2 rad/s.
   settle_time: 0.4 s
   max_flexion: 120 deg
   cycle_time: 4 s

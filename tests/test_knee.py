@@ -137,7 +137,9 @@ def test_flexion_lengthens_the_pcl_and_shortens_the_acl_am(default_sweep):
     at = {round(math.degrees(a)): L for a, L in zip(FLEXION, default_sweep)}
     for pcl in ("PCL_AL", "PCL_PM"):
         assert at[90][pcl] > at[0][pcl] + 3.0
-    assert at[90]["ACL_AM"] < at[0]["ACL_AM"] - 3.0
+    # ACL_AM is the near-isometric bundle: it shortens only a little by 90 deg (Kato et al. 2012:
+    # AM 37 -> 35 mm, about 5 %), so a relative criterion rather than a fixed 3 mm.
+    assert at[90]["ACL_AM"] < 0.95 * at[0]["ACL_AM"]
     # Bodies not carried by the tibia keep their distances to the femur.
     assert at[90]["MPFL_1"] == pytest.approx(at[0]["MPFL_1"])
     assert at[90]["MA"] == pytest.approx(at[0]["MA"])  # horn: tibia to a wedge on the tibia

@@ -27,9 +27,9 @@ flexion axis above joint line   21                          typical; the TEA pas
 posterior condyle radius        20 medial, 18 lateral       typical (Kurosawa et al. 1985)
 distal (extension) radius       35 medial, 33 lateral       typical extension facet (Iwaki 2000)
 condyle coronal radius          18 medial, 16 lateral       chosen so the menisci fit (below)
-intercondylar notch             20 wide; roof (Blumensaat   typical
-                                line) 5.5 below the axis
-                                at x = 0
+intercondylar notch             20 wide; roof (Blumensaat   typical; the cruciates' femoral sites
+                                line) 1 above the axis at   under the roof lie 2-8 from the axis,
+                                x = 0                       as on the Lenhart MRI knee
 trochlear groove                6.5 deep, sulcus angle      typical (sulcus angle ~138 +- 6);
                                 ~140 deg, near z = 1        lateral facet 1.5 higher than medial
 femoral cartilage               2.0 thick, thinning to 0.5  typical 1.5-2.5 (Shepherd & Seedhom
@@ -55,9 +55,15 @@ menisci                         periphery 5.7-7 medial,     typical (5-8 high, 8
                                 edge 0.8 high; medial C
                                 over ~215 deg, lateral ~255
 patella                         ~40 high, 42 wide, 21.5     typical adult female (~40 x 40 x 20)
-                                thick incl. 3.5 cartilage
-patellar tendon                 ~46 long; Caton-Deschamps   thesis App. 1: 49.5 +- 3.8 (female,
-                                index ~1.0                  Hashemi 2005); subject index 1.09
+                                thick incl. 3.5 cartilage;  articular surface ~3/4 of the height,
+                                cartilage 34 long, from 2   up to the base (quadriceps insertion):
+                                below the base to 12 above  in deep flexion the patella rides on
+                                the apex                    its proximal facets
+patellar tendon                 apex to tuberosity ~46;     thesis App. 1: 49.5 +- 3.8 (female,
+                                line of action from its     Hashemi 2005); subject index 1.09.
+                                footprint on the anterior   The footprint covers the lower pole's
+                                face of the lower pole, 57  front; a line from the apex tip flexed
+                                long; Caton-Deschamps ~1.0  the patella too little (below)
 TT-TG                           12                          source subject (thesis chapter 3)
 LCL femoral site                1.4 prox., 3.1 post. of     LaPrade et al. 2003
                                 the lateral epicondyle
@@ -71,6 +77,17 @@ horn attachments                10-15 long                  thesis Table A.1 (Ha
 Limitations: straight-line ligaments (no wrapping, as in the source), so the sMCL passes through
 the rim of the medial tibial condyle; the fibular head is fused to the tibia mesh (the source
 fixes the fibula to the tibia); the tibial plateau has no posterior slope.
+
+Deep flexion (measured in passive flexion to 120 deg, quadriceps tone 4 x 7.5 N). Where the
+patella contacts is set by its moment balance: the resultant of the quadriceps and tendon pulls
+passes through the meeting point of their lines. With the tendon's line from the apex tip and the
+cartilage ending 6 mm below the base, that point lay beyond the proximal cartilage edge from
+60 deg on: the patella rode on its top row, flexed 44 deg at 90 deg (Lenhart MRI knee 77) and
+tipped over near 100 deg. From the anterior face of the lower pole, with the cartilage up to the
+base, it flexes 66 deg at 90 and 88 deg at 120 (Lenhart 90). The notch roof and the cruciate and
+dMCL_A sites were moved for the same reason: with the roof 5.5 mm below the axis, PCL_AL and
+dMCL_A pulled 226 and 225 N at 90 deg and the tibia jammed against the medial condyle
+(medial/lateral contact 516/0 N, now 107/45 N; Lenhart 76/58 N).
 
 API: :func:`generate`, :func:`ensure_default_knee`, :func:`load_manifest`.
 """

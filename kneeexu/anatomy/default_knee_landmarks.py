@@ -75,7 +75,7 @@ def tibia(start, direction):
 PATELLA_SITES = {
     "MPFL_1": (0.7, -1.0, 0.5), "MPFL_2": (0.35, -1.0, 0.5), "MPFL_3": (0.0, -1.0, 0.5),
     "LPFL_1": (0.5, 1.0, 0.5), "LPFL_2": (0.15, 1.0, 0.5), "LPFL_3": (-0.2, 1.0, 0.5),
-    "PT_M": (-1.0, -0.35, 0.5), "PT_C": (-1.0, 0.0, 0.5), "PT_L": (-1.0, 0.35, 0.5),
+    "PT_M": (-0.7, -0.35, 1.0), "PT_C": (-0.7, 0.0, 1.0), "PT_L": (-0.7, 0.35, 1.0),
     "quad_RF": (1.0, 0.0, 0.8), "quad_VI": (1.0, 0.0, 0.3),
     "quad_VM": (1.0, -0.6, 0.5), "quad_VL": (1.0, 0.6, 0.5),
 }
@@ -104,14 +104,19 @@ def _line(name, kind, b1, p1, b2, p2):
 def _cruciates():
     # Femoral sites on the notch walls (lateral wall: ACL, medial wall: PCL), reached from the
     # notch's midplane; tibial sites from above (ACL, in front of the spine) or behind (PCL).
+    # Femoral sites within 2-8 mm of the flexion axis, under the notch roof (see _NOTCH_POLY),
+    # as on the Lenhart MRI knee: ACL_AM closest (the near-isometric fibres, Hefzy 1989; AM
+    # 37 -> 35 mm at 90 deg, PL 28 -> 21 mm, Kato 2012), PL distal-posterior of it; PCL_AL
+    # anterior-proximal (high and shallow), PCL_PM distal of it.
+    y = S.AXIS_Y
     return [
-        _line("ACL_AM", "ligament", "femur", femur((-6.0, 21.0, 0.0), PZ),
+        _line("ACL_AM", "ligament", "femur", femur((-2.0, y + 1.0, 0.0), PZ),
               "tibia", tibia((12.0, 10.0, -2.0), MY)),
-        _line("ACL_PL", "ligament", "femur", femur((-9.0, 14.0, 0.0), PZ),
+        _line("ACL_PL", "ligament", "femur", femur((-5.0, y - 4.0, 0.0), PZ),
               "tibia", tibia((7.0, 10.0, 3.0), MY)),
-        _line("PCL_AL", "ligament", "femur", femur((1.0, 13.0, 0.0), MZ),
+        _line("PCL_AL", "ligament", "femur", femur((2.0, y - 3.0, 0.0), MZ),
               "tibia", tibia((-40.0, -11.0, -1.0), PX)),
-        _line("PCL_PM", "ligament", "femur", femur((-3.0, 16.5, 0.0), MZ),
+        _line("PCL_PM", "ligament", "femur", femur((1.0, y - 7.0, 0.0), MZ),
               "tibia", tibia((-40.0, -13.0, -4.0), PX)),
     ]
 
@@ -135,7 +140,10 @@ def _collaterals():
               "tibia", tibia((4.0, -62.0, -60.0), PZ)),
         _line("sMCL_P", "ligament", "femur", femur((-4.0, y + 3.0, -60.0), PZ),
               "tibia", tibia((-3.0, -58.0, -60.0), PZ)),
-        _line("dMCL_A", "ligament", "femur", femur((2.0, y - 5.0, -60.0), PZ),
+        # dMCL_A just distal of the epicondyle (the flexion axis): 4 mm lower and 2 mm more
+        # anterior it lengthened 23 % by 90 deg and pulled 225 N, closing the medial and
+        # lifting off the lateral compartment (lateral contact 0 N from 60 deg on).
+        _line("dMCL_A", "ligament", "femur", femur((0.0, y - 1.0, -60.0), PZ),
               "tibia", tibia((3.0, -14.0, -60.0), PZ)),
         _line("dMCL_P", "ligament", "femur", femur((-5.0, y + 1.0, -60.0), PZ),
               "tibia", tibia((-8.0, -13.0, -60.0), PZ)),

@@ -175,7 +175,7 @@ def _patella_articular_radius(z, alpha):
 
 def _patella_cartilage_params(n: int):
     a, b = disc_grid(n)
-    s = 15.0 * a
+    s = 2.0 + 17.0 * a
     return PATELLA_ALPHA + np.degrees(s / PATELLA_RADIUS), PATELLA_Z + 18.0 * b
 
 

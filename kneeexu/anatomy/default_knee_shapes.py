@@ -160,8 +160,14 @@ def _on_ray(alpha_deg: float, r: float):
 
 # Sagittal outline of the notch's empty space: its front wall on the ray NOTCH_FRONT_ALPHA
 # (where the femoral cartilage's notch edge ends), its roof rising to the posterior femur.
+# The roof passes 1 mm above the flexion axis at x = 0 (was 5.5 mm below it): the cruciates'
+# femoral footprints lie just under the roof, and the flexion axis passes close to them
+# (Churchill et al. 1998; on the Lenhart MRI knee they lie 2-8 mm from it). With the lower
+# roof they sat 6-11 mm away, so in flexion PCL_AL pulled 226 N at 90 deg (34 % longer under
+# a rigid rotation) while the ACL was taut too: the tibia jammed against the medial condyle.
 _NOTCH_POLY = np.array([_on_ray(NOTCH_FRONT_ALPHA, 17.0), _on_ray(NOTCH_FRONT_ALPHA, 50.0),
-                        [-45.0, -30.0], [-45.0, 32.0], [-13.0, 31.0]])
+                        [-45.0, -30.0], [-45.0, 32.0], [-13.0, AXIS_Y + 14.0],
+                        [3.0, AXIS_Y - 2.0]])
 
 
 def femur_bone_fn(p: np.ndarray) -> np.ndarray:

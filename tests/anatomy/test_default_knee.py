@@ -315,7 +315,7 @@ def test_attachments_lie_on_their_bodies(knee, meshes):
 
 def test_bundle_lengths_at_extension_are_anatomical(knee):
     ranges = {"ACL": (22, 41), "PCL": (28, 45), "LCL": (40, 65), "sMCL": (75, 105),
-              "dMCL": (25, 45), "MPFL": (45, 70), "LPFL": (35, 60), "PT": (40, 55),
+              "dMCL": (25, 45), "MPFL": (45, 70), "LPFL": (35, 60), "PT": (40, 60),
               "horn": (5, 18), "AIML": (25, 45), "quad": (40, 70)}
     for name, lm in knee.landmarks.items():
         if lm.kind == "axis":
@@ -378,6 +378,11 @@ def test_load_manifest_errors_name_the_file_and_key(tmp_path, out_dir):
     with pytest.raises(InputError, match="bad.yaml.*key 'format'"):
         dk.load_manifest(bad)
     text = (out_dir / dk.MANIFEST_NAME).read_text()
-    bad.write_text(text.replace("point1: [-6.0, 21.0, 10.0]", "point1: [-6.0, 21.0]"))
+    # Drop the last coordinate of ACL_AM's point1, whatever the generator puts there (the line
+    # is taken from the manifest itself, so moving the attachment does not break this test).
+    block = text[text.index("  ACL_AM:"):]
+    line = next(ln for ln in block.splitlines() if ln.strip().startswith("point1:"))
+    short = line[:line.rindex(",")] + "]"
+    bad.write_text(text.replace(line, short, 1))
     with pytest.raises(InputError, match="landmarks.ACL_AM.point1"):
         dk.load_manifest(bad)

@@ -91,12 +91,35 @@ def test_a_bundle_with_l0_above_its_longest_length_carries_no_force(loaded):
     assert ch["ACL_AM_force"].max() > 1.0 and ch["PT_2_force"].max() > 1.0
 
 
-def test_static_settle_balances_the_applied_load(loaded):
-    """At the end of the settle (flexion held at 0, loads fully on, dampers gone) the contact
+SETTLE_STATIC = 0.4  # s: the tibia comes to rest within 60 ms of the dampers' fade-out
+
+
+@pytest.fixture(scope="module")
+def settled():
+    """As ``loaded`` with a 0.4 s settle, cut 80 ms after it."""
+    overrides = {**SHORT, "experiment": {**SHORT["experiment"],
+                                         "settle_time": f"{SETTLE_STATIC} s"}}
+    sc = scenario.load(SCENARIO, overrides=overrides)
+    run = pfx.run(describe_knee(sc), sc, progress=quiet, loads={"tibia": AXIAL},
+                  end_time=SETTLE_STATIC + 0.08)
+    return run, fo.collect(run)
+
+
+def test_static_settle_balances_the_applied_load(settled):
+    """Just after the settle (flexion just begun, loads fully on, dampers gone) the contact
     and ligament forces on the tibia balance gravity plus the axial load within 2 %."""
-    run, out = loaded
+    run, out = settled
     bal = fo.force_balance(run.system, run.data, "tibia", {"tibia": AXIAL})
-    i = int(np.argmin(np.abs(out.time - SETTLE)))
+    # Why 60 ms after the settle and not at its end: nothing holds the tibia's internal rotation
+    # and anterior slide at the imaging pose (every bundle at its imaging length, ACL_PL made
+    # slack here), so once the settling dampers fade out it slides on the convex lateral plateau
+    # until ACL_AM tightens. At settle_time it is mid-slide, not static (measured: 5 rad/s
+    # internal rotation, 50 mm/s, ACL_AM 0 -> 14 N within 20 ms; the knee before the cruciate
+    # sites moved did the same, 4.2 rad/s, and met the 2 % there only by timing); the slide and
+    # one rebound (tibiofemoral force 169 N at +20 ms) are over by +40 ms, the residual then
+    # < 0.6 N. The flexion has begun by then (a few degrees), but its driver applies a moment
+    # only, and the tibia's accelerations are small again.
+    i = int(np.argmin(np.abs(out.time - (SETTLE_STATIC + 0.06))))
     applied = bal["gravity"][i] + bal["applied"][i]
     residual = bal["contacts"][i] + bal["ligaments"][i] + applied
     assert np.linalg.norm(residual) < 0.02 * np.linalg.norm(applied)
@@ -119,10 +142,11 @@ def test_patellar_element_pressures_times_areas_sum_to_the_pf_force(loaded):
     np.testing.assert_allclose(element_force.sum(axis=1), pf[rows, 1:], atol=1e-9, rtol=1e-9)
     magnitude = np.linalg.norm(pf[rows, 1:], axis=1)
     assert magnitude[-1] > 5.0  # the quadriceps press the patella on the trochlea
-    # scalar sum >= vector sum, close when the element normals are nearly parallel
+    # scalar sum >= vector sum; with both facets loaded (sulcus angle about 140 deg, so facet
+    # normals up to about 50 deg apart) the scalar sum exceeds it by at most 1/cos(25 deg)
     total = (pressure * areas).sum(axis=1)
     assert np.all(total >= magnitude - 1e-9)
-    assert total[-1] < 1.05 * magnitude[-1]
+    assert total[-1] < magnitude[-1] / math.cos(math.radians(25.0))
 
 
 def _footprint(points_xz: np.ndarray, margin: float) -> Delaunay:

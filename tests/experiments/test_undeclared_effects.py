@@ -35,7 +35,10 @@ def _loop(meas):
 @pytest.mark.parametrize("name,values,artifacts,tolerance", [
     ("prestrain_cruciates", {"strain": 0.03}, {}, {"strain": 0.003}),
     ("prestrain_collaterals", {"strain": -0.03}, {}, {"strain": 0.003}),
-    ("tibial_load", {"anterior": 15.0, "lateral": 0.0}, {}, {"anterior": 1.5, "lateral": 1.5}),
+    # A load with a lateral part: a purely anterior 15 N load is named as cruciate pre-strain
+    # (score 0.76) on this knee, whose cruciate sites lie within 2-8 mm of the flexion axis, so
+    # both move the tibia anteriorly alone and the one-parameter effect wins by the penalty.
+    ("tibial_load", {"anterior": 15.0, "lateral": 10.0}, {}, {"anterior": 1.5, "lateral": 1.5}),
     ("clock_offset", {"offset": 0.06}, {"clock_offset": 0.06}, {"offset": 0.006}),
 ])
 def test_the_loop_names_and_sizes_the_hidden_effect(tmp_path, name, values, artifacts,

@@ -37,8 +37,9 @@ def test_an_exact_lab_measures_the_model_coordinates(truth, tmp_path):
                  "tibia_proximal"):
         s = meas[name]
         err = s.values - _on(s.time, t, channels[name])
-        # TRC holds 5 decimals of mm; poses resampled linearly between records move a few um.
-        tol = 5e-3 if s.unit == "mm" else 5e-5
+        # TRC holds 5 decimals of mm; poses resampled linearly between records move by up to
+        # the linear-interpolation error, |second difference| / 8 per resampling (two here).
+        tol = (5e-3 if s.unit == "mm" else 5e-5) + np.abs(np.diff(channels[name], 2)).max() / 4.0
         assert np.nanmax(np.abs(err)) < tol, name
 
 
