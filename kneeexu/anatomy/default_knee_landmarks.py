@@ -103,11 +103,11 @@ def _line(name, kind, b1, p1, b2, p2):
 
 def _cruciates():
     # Femoral sites on the notch walls (lateral wall: ACL, medial wall: PCL), reached from the
-    # notch's midplane; tibial sites from above (ACL, in front of the spine) or behind (PCL).
-    # Femoral sites within 2-8 mm of the flexion axis, under the notch roof (see _NOTCH_POLY),
-    # as on the Lenhart MRI knee: ACL_AM closest (the near-isometric fibres, Hefzy 1989; AM
+    # notch's midplane, under its roof and 2-8 mm from the flexion axis (see _NOTCH_POLY), as on
+    # the Lenhart MRI knee: ACL_AM closest (the near-isometric fibres, Hefzy 1989; AM
     # 37 -> 35 mm at 90 deg, PL 28 -> 21 mm, Kato 2012), PL distal-posterior of it; PCL_AL
-    # anterior-proximal (high and shallow), PCL_PM distal of it.
+    # anterior-proximal (high and shallow), PCL_PM distal of it. Tibial sites from above (ACL,
+    # in front of the spine) or behind (PCL).
     y = S.AXIS_Y
     return [
         _line("ACL_AM", "ligament", "femur", femur((-2.0, y + 1.0, 0.0), PZ),

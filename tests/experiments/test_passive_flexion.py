@@ -91,35 +91,17 @@ def test_a_bundle_with_l0_above_its_longest_length_carries_no_force(loaded):
     assert ch["ACL_AM_force"].max() > 1.0 and ch["PT_2_force"].max() > 1.0
 
 
-SETTLE_STATIC = 0.4  # s: the tibia comes to rest within 60 ms of the dampers' fade-out
-
-
-@pytest.fixture(scope="module")
-def settled():
-    """As ``loaded`` with a 0.4 s settle, cut 80 ms after it."""
-    overrides = {**SHORT, "experiment": {**SHORT["experiment"],
-                                         "settle_time": f"{SETTLE_STATIC} s"}}
-    sc = scenario.load(SCENARIO, overrides=overrides)
-    run = pfx.run(describe_knee(sc), sc, progress=quiet, loads={"tibia": AXIAL},
-                  end_time=SETTLE_STATIC + 0.08)
-    return run, fo.collect(run)
-
-
-def test_static_settle_balances_the_applied_load(settled):
+def test_static_settle_balances_the_applied_load(loaded):
     """Just after the settle (flexion just begun, loads fully on, dampers gone) the contact
     and ligament forces on the tibia balance gravity plus the axial load within 2 %."""
-    run, out = settled
+    run, out = loaded
     bal = fo.force_balance(run.system, run.data, "tibia", {"tibia": AXIAL})
-    # Why 60 ms after the settle and not at its end: nothing holds the tibia's internal rotation
-    # and anterior slide at the imaging pose (every bundle at its imaging length, ACL_PL made
-    # slack here), so once the settling dampers fade out it slides on the convex lateral plateau
-    # until ACL_AM tightens. At settle_time it is mid-slide, not static (measured: 5 rad/s
-    # internal rotation, 50 mm/s, ACL_AM 0 -> 14 N within 20 ms; the knee before the cruciate
-    # sites moved did the same, 4.2 rad/s, and met the 2 % there only by timing); the slide and
-    # one rebound (tibiofemoral force 169 N at +20 ms) are over by +40 ms, the residual then
-    # < 0.6 N. The flexion has begun by then (a few degrees), but its driver applies a moment
-    # only, and the tibia's accelerations are small again.
-    i = int(np.argmin(np.abs(out.time - (SETTLE_STATIC + 0.06))))
+    # 60 ms after the settle, not at its end: nothing holds the tibia's internal rotation and
+    # anterior slide at the imaging pose (ACL_PL made slack here), so once the settling dampers
+    # fade it slides on the convex lateral plateau until ACL_AM tightens (residual 3.3 % at the
+    # end of the settle, 0.5 % at +40 ms, 0.3 % at +60 ms). The flexion driver applies a moment
+    # only, and the 5 deg flexion has barely begun.
+    i = int(np.argmin(np.abs(out.time - (SETTLE + 0.06))))
     applied = bal["gravity"][i] + bal["applied"][i]
     residual = bal["contacts"][i] + bal["ligaments"][i] + applied
     assert np.linalg.norm(residual) < 0.02 * np.linalg.norm(applied)

@@ -10,6 +10,8 @@ from kneeexu.experiments import passive_flexion as pfx
 from kneeexu.knee import describe_knee
 from kneeexu.paths import PROJECT_ROOT
 
+from .cycle_checks import assert_full_cycle
+
 SCENARIO = PROJECT_ROOT / "scenarios" / "knee_passive_flexion.yaml"
 
 
@@ -25,11 +27,7 @@ def test_the_full_cycle_completes_at_the_scenario_step(cycle):
     run, ch = cycle
     # No retry at a smaller step: the first attempt (h = 1 ms) runs to the end.
     assert len(run.report.attempts) == 1 and run.report.attempts[-1][2] == "ok"
-    flexion = np.degrees(ch["flexion_prescribed"])
-    assert flexion.max() == pytest.approx(120.0, abs=0.5) and abs(flexion[-1]) < 0.5
-    np.testing.assert_allclose(np.degrees(ch["tibia_flexion"]), flexion, atol=1e-3)
-    for name, values in ch.items():
-        assert np.all(np.isfinite(values)), name
+    assert_full_cycle(ch)
 
 
 def test_the_patella_flexes_with_the_knee_and_stays_loaded(cycle):

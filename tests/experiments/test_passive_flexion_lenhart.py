@@ -1,13 +1,14 @@
 """The real MRI knee through the whole passive flexion cycle, 0 -> 120 -> 0 deg (about 20 s)."""
 
 import numpy as np
-import pytest
 
 from kneeexu import scenario
 from kneeexu.experiments import flexion_outputs as fo
 from kneeexu.experiments import passive_flexion as pfx
 from kneeexu.knee import describe_knee
 from kneeexu.paths import PROJECT_ROOT
+
+from .cycle_checks import assert_full_cycle
 
 SCENARIO = PROJECT_ROOT / "scenarios" / "knee_passive_flexion_lenhart.yaml"
 
@@ -18,11 +19,8 @@ def test_the_full_cycle_completes_with_plausible_mechanics(jam_knee):
     assert run.report is not None and run.report.attempts[-1][2] == "ok"
     out = fo.collect(run)
     ch = {c.name: c.values for c in out.channels}
+    assert_full_cycle(ch)
     flexion = np.degrees(ch["flexion_prescribed"])
-    assert flexion.max() == pytest.approx(120.0, abs=0.5) and abs(flexion[-1]) < 0.5
-    np.testing.assert_allclose(np.degrees(ch["tibia_flexion"]), flexion, atol=1e-3)
-    for name, values in ch.items():
-        assert np.all(np.isfinite(values)), name
     deep = flexion > 100.0
     # The PCL lengthens and the ACL's posterolateral bundle shortens into deep flexion.
     assert ch["PCL_PM_length"][deep].mean() > ch["PCL_PM_length"][0] + 4.0
