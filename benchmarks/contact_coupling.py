@@ -17,7 +17,7 @@ Ratios are loads / this row. Compile time is excluded (one warm-up run per coupl
 
 A second table (``--newton-n``, default 100; 0 skips it) repeats the batched coupling with other
 Newton settings than the builder's (``maxModifiedNewtonIterations`` 3, see
-kneeexu/build/solver.py): ``maxmod8`` is Exudyn's default 8 (the builder's before issue 3),
+kneeexu/mbs/solver.py): ``maxmod8`` is Exudyn's default 8 (the builder's before issue 3),
 ``jac/step`` updates the Jacobian every step (``modifiedNewtonJacUpdatePerStep``), ``maxmod1``
 allows 1 modified iteration before a Jacobian update.
 
@@ -37,9 +37,9 @@ import exudyn as exu  # noqa: E402
 import numpy as np  # noqa: E402
 import trimesh  # noqa: E402
 
-from kneeexu.build import build, run_dynamic, solver_settings  # noqa: E402
+from kneeexu.mbs import build, run_dynamic, solver_settings  # noqa: E402
 from kneeexu.contact import MeshContact, build_sdf  # noqa: E402
-from kneeexu.knee_parts import KneeParts, MeshContactPairSpec, RigidBodySpec  # noqa: E402
+from kneeexu.parts import KneeParts, MeshContactPairSpec, RigidBodySpec  # noqa: E402
 from kneeexu.tissues import hertz_contact  # noqa: E402
 
 COUPLINGS = ("loads", "batched", "batched_numerical")

@@ -43,11 +43,11 @@ os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 import numpy as np  # noqa: E402
 
 from kneeexu import scenario  # noqa: E402
-from kneeexu.build import SimulationFailed  # noqa: E402
-from kneeexu.build.contact_batch import BatchedPair  # noqa: E402
+from kneeexu.mbs import SimulationFailed  # noqa: E402
+from kneeexu.mbs.contact_batch import BatchedPair  # noqa: E402
 from kneeexu.experiments import passive_flexion as pfx  # noqa: E402
 from kneeexu.knee import describe_knee  # noqa: E402
-from kneeexu.knee_parts import KneeParts  # noqa: E402
+from kneeexu.parts import KneeParts  # noqa: E402
 from kneeexu.paths import PROJECT_ROOT, jam_knee_dir  # noqa: E402
 
 YAML = {"default": "knee_passive_flexion.yaml", "lenhart": "knee_passive_flexion_lenhart.yaml"}

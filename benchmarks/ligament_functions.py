@@ -22,8 +22,8 @@ os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 import exudyn as exu  # noqa: E402
 import numpy as np  # noqa: E402
 
-from kneeexu.build import build, run_dynamic, solver_settings  # noqa: E402
-from kneeexu.knee_parts import KneeParts, LigamentSpec, RigidBodySpec  # noqa: E402
+from kneeexu.mbs import build, run_dynamic, solver_settings  # noqa: E402
+from kneeexu.parts import KneeParts, LigamentSpec, RigidBodySpec  # noqa: E402
 
 N_LIGAMENTS = 30
 STEP = 1e-3  # s

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from kneeexu import plots, scenario, study
 from kneeexu.experiments import contact_check
-from kneeexu.knee_geometry import load_knee
+from kneeexu.knee.geometry import load_knee
 from kneeexu.results import write_table
 from kneeexu.units import from_internal
 

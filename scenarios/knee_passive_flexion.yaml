@@ -61,7 +61,7 @@ contacts:
     law: {name: hertz, stiffness: 327 N/mm^2.07, exponent: 2.07, damping_max: 5 N*s/mm, damping_depth: 0.1 mm}
 knee:
   # The 6x6 wedge-to-wedge matrices are derived from these moduli and each wedge's section
-  # (kneeexu/knee_menisci.py, docs/meniscus_matrix_defaults.md): the source does not list its
+  # (kneeexu/knee/menisci.py, docs/meniscus_matrix_defaults.md): the source does not list its
   # values. Moduli: typical transversely isotropic meniscus (kneeexu.tissues.meniscus_matrix).
   # damping_ratio is not in the source: our choice, C = 0.01 s x K.
   menisci:

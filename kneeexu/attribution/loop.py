@@ -60,7 +60,7 @@ class Settings:
 
     @classmethod
     def from_scenario(cls, loop, **changes) -> "Settings":
-        """From a scenario's ``loop`` section (:class:`kneeexu.scenario_schema.ResidualLoop`)."""
+        """From a scenario's ``loop`` section (:class:`kneeexu.scenario.schema.ResidualLoop`)."""
         fields = dict(candidates=tuple(loop.candidates), penalty=loop.penalty,
                       threshold=loop.threshold, significance=loop.significance,
                       refine_top=loop.refine_top, max_iterations=loop.max_iterations,

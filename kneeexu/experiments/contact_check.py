@@ -20,7 +20,7 @@ from ..contact.mesh_contact import MeshContact
 from ..contact.points import vertex_points
 from ..contact.sdf import build_sdf
 from ..errors import InputError
-from ..knee_geometry import KneeGeometry, Pose
+from ..knee.geometry import KneeGeometry, Pose
 from ..results import Channel
 
 # Direction, in the moving body's frame, that drives it into the fixed body.

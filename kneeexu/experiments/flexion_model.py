@@ -17,9 +17,9 @@ from pathlib import Path
 from .. import scenario as scenario_io
 from ..effects import _merge
 from ..knee import describe_knee
-from ..knee_geometry import load_knee
+from ..knee.geometry import load_knee
 from ..residuals import Series
-from ..scenario_schema import DynamicMri
+from ..scenario.schema import DynamicMri
 from . import dynamic_mri, flexion_outputs, passive_flexion
 
 TIBIA_CHANNELS = ("tibia_flexion", "tibia_adduction", "tibia_internal_rotation",

@@ -1,7 +1,7 @@
-"""A :class:`~kneeexu.knee_model.KneeModel` built into Exudyn for a knee experiment.
+"""A :class:`~kneeexu.knee.model.KneeModel` built into Exudyn for a knee experiment.
 
 What the builder does not know about and an experiment needs: the flexion driver (femur →
-tibia, :mod:`kneeexu.build.drivers`), the quadriceps tone on the patella, a load ramp that
+tibia, :mod:`kneeexu.mbs.drivers`), the quadriceps tone on the patella, a load ramp that
 scales gravity and tone, optional settling dampers to ground (zero stiffness, switched by the
 experiment), optional constant loads (tests), timing counters around every contact evaluation
 (loads coupling) and pre-step hooks (progress, recording arrays the sensors cannot hold).
@@ -24,11 +24,11 @@ import exudyn as exu
 import numpy as np
 from exudyn import itemInterface as eii
 
-from ..build import DEFAULT_GRAVITY, Handles, assemble_system, build
-from ..build.drivers import FlexionDriverHandle, add_driver_sensors, add_flexion_driver
+from ..mbs import DEFAULT_GRAVITY, Handles, assemble_system, build
+from ..mbs.drivers import FlexionDriverHandle, add_driver_sensors, add_flexion_driver
 from ..errors import InputError
-from ..knee_model import KneeModel, QuadricepsLine
-from ..knee_parts import KneeParts
+from ..knee.model import KneeModel, QuadricepsLine
+from ..parts import KneeParts
 
 OVT = exu.OutputVariableType
 FEMUR, TIBIA, PATELLA = "femur", "tibia", "patella"

@@ -38,11 +38,11 @@ from exudyn import itemInterface as eii
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-from ..build import SimulationFailed, assemble_system, build, run_dynamic, solver_settings
+from ..mbs import SimulationFailed, assemble_system, build, run_dynamic, solver_settings
 from ..errors import InputError
 from ..kinematics.grood_suntay import JointFrames
-from ..knee_model import KneeModel
-from ..knee_parts import KneeParts
+from ..knee.model import KneeModel
+from ..parts import KneeParts
 from ..virtual_lab.rigid_fit import fit_track
 
 FEMUR, TIBIA = "femur", "tibia"

@@ -30,7 +30,7 @@ from scipy.signal import butter, filtfilt
 
 from ..calibration import SimulationPeaks, calibrate
 from ..io.trc import read_trc
-from ..knee_model import KneeModel
+from ..knee.model import KneeModel
 from ..virtual_lab.gaps import bridge_gaps
 from ..virtual_lab.lab import record
 from ..virtual_lab.localizer import misplaced

@@ -17,7 +17,7 @@ starts from zero accelerations.
 Recording: the builder's sensors (every record_period) and, from a pre-step hook at the same
 times, the patellofemoral per-element pressure and force vectors.
 
-Robustness: :func:`kneeexu.build.run_dynamic` retries Newton failures with halved steps (each
+Robustness: :func:`kneeexu.mbs.run_dynamic` retries Newton failures with halved steps (each
 retry restarts at t = 0); if the run still fails, :func:`run` re-evaluates every contact at
 the last converged and at the failed state, writes what it has (time series so far, the last
 converged state, the message) into the run folder and re-raises :class:`SimulationFailed`
@@ -35,9 +35,9 @@ from pathlib import Path
 import exudyn as exu
 import numpy as np
 
-from ..build import RunReport, SimulationFailed, run_dynamic, solver_settings
+from ..mbs import RunReport, SimulationFailed, run_dynamic, solver_settings
 from ..errors import InputError
-from ..knee_model import KneeModel
+from ..knee.model import KneeModel
 from ..results import write_arrays
 from .knee_system import TIBIA, ExternalLoad, KneeSystem, build_knee_system
 from .laxity import tibiofemoral_knee
@@ -160,7 +160,7 @@ class PressureHook:
 
     def longest(self) -> tuple[list, list, list]:
         """The current record, or that of an earlier attempt if it got further (a failed run
-        keeps the data of its furthest attempt, as :func:`kneeexu.build.run_dynamic` does)."""
+        keeps the data of its furthest attempt, as :func:`kneeexu.mbs.run_dynamic` does)."""
         if self.furthest[0] and (not self.times or self.furthest[0][-1] > self.times[-1]):
             return self.furthest
         return self.times, self.pressure, self.element_force

@@ -23,7 +23,7 @@ from ..errors import InputError
 from ..io.trc import read_trc
 from ..kinematics.grood_suntay import JointFrames
 from ..residuals import Series
-from ..scenario_schema import LabRealism
+from ..scenario.schema import LabRealism
 from ..virtual_lab import Realism, record
 from ..virtual_lab.gaps import bridge_gaps
 from ..virtual_lab.rigid_fit import fit_track
@@ -34,7 +34,7 @@ CHANNEL_UNITS = {"flexion": "rad", "adduction": "rad", "internal_rotation": "rad
                  "lateral": "mm", "anterior": "mm", "proximal": "mm"}
 
 
-# The scenario's lab settings (kneeexu.scenario_schema.LabRealism); here with a milder skin
+# The scenario's lab settings (kneeexu.scenario.schema.LabRealism); here with a milder skin
 # artifact and no misplaced localizers (the loop's tests hide effects, not misplacement).
 DEFAULT_LAB = LabRealism(skin_artifact=0.5, misplacement=0.0, misplacement_angle=0.0, seed=11)
 

@@ -24,7 +24,7 @@ jam-resources' ``exampleValidationHealthyKnee.m``): force ``tibia_r_force_v*`` [
 ``<body>_T44``, row-major) of ``femur_distal_r``, ``tibia_proximal_r`` and ``patella_r``: each
 maps that body's frame to the MRI image frame (x_image = R·x_body + p, p in metres). These
 are the same rigid bodies as kneeexu's Lenhart ``femur``, ``tibia`` and ``patella``
-(:data:`kneeexu.knee_geometry.LENHART_BODIES`). The ``time`` column holds the frame number
+(:data:`kneeexu.knee.geometry.LENHART_BODIES`). The ``time`` column holds the frame number
 1..60; the header's ``nRows=48`` is stale (60 rows). The 60 frames are one motion cycle
 (period fit: best at 60 frames, frame 60 runs smoothly into frame 1), i.e. one frame per
 2 s / 60 = 33.3 ms of the 0.5 Hz cycle.
@@ -248,7 +248,7 @@ def model_frames(geometry=None) -> dict[str, JointFrames]:
     point, patella about the flexion direction through the patella origin, both aligned with
     the femur at the imaging pose. ``geometry`` needs ``reference_poses`` and ``flexion_axis``."""
     if geometry is None:
-        from ..knee_geometry import lenhart2015
+        from ..knee.geometry import lenhart2015
 
         geometry = lenhart2015()
     poses = {b: (np.asarray(p.translation, float), np.asarray(p.rotation, float))

@@ -6,7 +6,7 @@ import pytest
 from kneeexu import scenario
 from kneeexu.contact import kernel
 from kneeexu.experiments import contact_check
-from kneeexu.knee_geometry import Pose, lenhart2015
+from kneeexu.knee.geometry import Pose, lenhart2015
 from kneeexu.paths import PROJECT_ROOT
 
 SHORT = {"experiment": {"approach": [0.0, 0.2, 0.5], "flexion_angles": ["0 deg", "45 deg"]}}

@@ -10,7 +10,7 @@ from kneeexu.experiments import laxity
 from kneeexu.experiments.functional_axis import align_to_axis, functional_axis
 from kneeexu.knee import describe_knee
 from kneeexu.paths import PROJECT_ROOT
-from kneeexu.scenario_schema import LaxityBushings
+from kneeexu.scenario.schema import LaxityBushings
 
 LOCAL = np.array([[20.0, 20.0, 0.0], [-20.0, 20.0, 0.0], [-20.0, -20.0, 0.0], [20.0, -20.0, 10.0]])
 

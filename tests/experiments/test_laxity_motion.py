@@ -7,7 +7,7 @@ import pytest
 
 from kneeexu.experiments import laxity_motion as lm
 from kneeexu.kinematics.grood_suntay import JointFrames
-from kneeexu.scenario_schema import ExaminerMotion
+from kneeexu.scenario.schema import ExaminerMotion
 
 AXIS = ((0.0, 21.0, 0.0), (0.0, 0.0, -1.0))
 TIBIA = (np.eye(3), np.array([0.0, -20.0, 0.0]))

@@ -18,7 +18,7 @@ import pytest
 from scipy.spatial import Delaunay
 
 from kneeexu import scenario
-from kneeexu.build import SimulationFailed
+from kneeexu.mbs import SimulationFailed
 from kneeexu.experiments import flexion_outputs as fo
 from kneeexu.experiments import passive_flexion as pfx
 from kneeexu.knee import describe_knee

@@ -11,7 +11,7 @@ from kneeexu.errors import InputError
 from kneeexu.io.dynamic_mri import (CONDITIONS, model_frames, read_condition, read_experiment,
                                     read_kinematics, tibia_r_in_tibia)
 from kneeexu.io.mot import Table, read_mot, write_mot
-from kneeexu.knee_geometry import Pose, rotation_about
+from kneeexu.knee.geometry import Pose, rotation_about
 
 DEG = np.pi / 180.0
 N = 60

@@ -135,7 +135,7 @@ def test_body_frames_not_aligned_with_the_anatomy_give_the_same_coordinates():
 
 def test_frames_about_a_tilted_flexion_axis_measure_rotation_about_that_axis():
     """A flexion axis a few degrees off -z (as a measured transepicondylar axis would be)."""
-    from kneeexu.knee_geometry import rotation_about
+    from kneeexu.knee.geometry import rotation_about
     direction = np.array([0.05, -0.08, -1.0])
     direction /= np.linalg.norm(direction)
     frames = JointFrames.about_flexion_axis(FEMUR, (np.zeros(3), np.eye(3)), ORIGIN, direction)

@@ -1,0 +1,452 @@
+"""The knee description: a scenario and a knee geometry in, a :class:`~kneeexu.knee.model.KneeModel`
+out — bodies, ligament bundles, meniscus joints, contact objects and quadriceps lines, ready
+for the builder (:mod:`kneeexu.mbs`). One code path for both knees; only where ligament and
+muscle attachments come from differs (default knee: its manifest landmarks; Lenhart knee:
+``smith2019.osim``).
+
+Bodies (all starting at the geometry's reference pose):
+
+- ``femur``: fixed; its frame is the global frame.
+- ``tibia``, ``patella``: free; the body frame is the geometry's body frame (so contact points
+  and SDFs stay in mesh coordinates) and ``RigidBodySpec.com`` holds the centre-of-mass offset.
+  Mass properties from the bone mesh at the source's bone density (1.08e-6 kg/mm³). The Lenhart
+  tibia mesh is the proximal tibia only, so its mass and inertia are those of that part.
+- ``meniscus_<side>_wNN``: one per wedge (:mod:`kneeexu.knee.menisci`), frame at the wedge's
+  centre of mass in (e_θ, e_r, e_z) axes, joined to its neighbours by 6×6 bushings.
+
+Ligaments: each scenario bundle (``ligaments.bundles``) is one Blankevoort line between its two
+attachments (:mod:`kneeexu.knee.bundles`); an attachment on a meniscus moves to the wedge whose
+sector holds it. l₀ is the bundle's explicit ``l0``, else imaging length / (1 + reference_strain).
+
+Quadriceps: one constant-force line per ``knee.quadriceps.lines`` entry from a patellar point
+towards a point fixed in the femur (default knee: the ``quad_*`` landmarks; Lenhart: the
+smith2019 muscle's first path point on the patella and the path point before it).
+
+Units: mm, t, s, N. No Exudyn here. ``python -m kneeexu.knee <scenario.yaml>`` prints a summary.
+"""
+
+from __future__ import annotations
+
+import math
+from types import MappingProxyType
+
+import numpy as np
+
+from ..anatomy.mass_properties import mass_properties
+from ..errors import GeometryError, InputError
+from .bundles import (SOURCE_BUNDLES, Attachment, default_bundle_lines,
+                           extra_strand_lines, format_report, lenhart_bundle_lines,
+                           lenhart_bundle_report, read_smith2019)
+from .contacts import knee_contacts
+from .geometry import KneeGeometry, load_knee, rotation_about
+from .menisci import SIDES, joint_bushings, nearest_wedge, wedge_bodies
+from .model import KneeModel, QuadricepsLine
+from ..parts import KneeParts, LigamentSpec, RigidBodySpec
+from ..units import DENSITY_BONE, DENSITY_MENISCUS
+
+__all__ = ["describe_knee", "lenhart_bundle_report", "body_poses", "ligament_lengths",
+           "meniscus_joint_table", "meniscus_markdown", "DEFAULT_QUADRICEPS", "LENHART_QUADRICEPS", "SOURCE_BUNDLES"]
+
+# Scenario quadriceps line -> default-knee landmark / smith2019 muscle.
+DEFAULT_QUADRICEPS = {"rectus_femoris": "quad_RF", "vastus_medialis": "quad_VM",
+                      "vastus_lateralis": "quad_VL", "vastus_intermedius": "quad_VI"}
+LENHART_QUADRICEPS = {"rectus_femoris": "recfem_r", "vastus_medialis": "vasmed_r",
+                      "vastus_lateralis": "vaslat_r", "vastus_intermedius": "vasint_r"}
+_RIGID_BODIES = ("femur", "tibia", "patella")
+
+
+# ----------------------------------------------------------------------------------- bodies
+
+
+def _kg(mass_t: float) -> str:
+    return f"{mass_t * 1e3:.4g} kg"
+
+
+def _bone_body(geometry: KneeGeometry, body: str) -> tuple[RigidBodySpec, str]:
+    surface = geometry.surface(f"{body}_bone")
+    mp = mass_properties(surface.mesh, DENSITY_BONE, name=f"{geometry.source} {body} bone")
+    pose = geometry.reference_poses[body]
+    spec = RigidBodySpec(name=body, mass=mp.mass, com=mp.com, inertia=mp.inertia,
+                         position=pose.translation, rotation=pose.rotation)
+    note = (f"{body}: {_kg(mp.mass)} ({mp.volume / 1e3:.1f} cm³ of {surface.origin} at "
+            f"{DENSITY_BONE * 1e3:g} kg/mm³), COM {np.round(mp.com, 1).tolist()} mm in its frame")
+    if geometry.source == "lenhart2015" and body == "tibia":
+        note += ("; the Lenhart tibia mesh is the proximal tibia only, so mass and inertia are "
+                 "that part's")
+    return spec, note
+
+
+def _femur(geometry: KneeGeometry) -> tuple[RigidBodySpec, str]:
+    # Fixed to ground: its mass never enters; report the bone's where the knee has one.
+    if "femur_bone" in geometry.surfaces:
+        mp = mass_properties(geometry.surface("femur_bone").mesh, DENSITY_BONE, name="femur bone")
+        return (RigidBodySpec(name="femur", mass=mp.mass, com=mp.com, inertia=mp.inertia,
+                              fixed=True),
+                f"femur: fixed (frame = global); {_kg(mp.mass)} of distal femur bone, unused")
+    return (RigidBodySpec(name="femur", mass=0.0, fixed=True),
+            "femur: fixed (frame = global); no femur bone mesh, mass 0 (a fixed body needs none)")
+
+
+# ----------------------------------------------------------------------------------- ligaments
+
+
+def _resolver(wedges: dict):
+    """Attachment -> (model body, point in its frame): menisci go to the wedge holding them."""
+    def resolve(att: Attachment) -> tuple[str, np.ndarray]:
+        if att.body in _RIGID_BODIES:
+            return att.body, att.point
+        side = att.body.removeprefix("meniscus_")
+        if side not in wedges:
+            raise GeometryError(f"attachment on unknown body '{att.body}'",
+                                expected="femur, tibia, patella, meniscus_medial or meniscus_lateral")
+        w = nearest_wedge(wedges[side], att.point)
+        return w.name, w.to_local(att.point[None])[0]
+    return resolve
+
+
+def _ligaments(scenario, geometry, lines, wedges):
+    lig = scenario.ligaments
+    resolve = _resolver(wedges)
+    specs, lengths, notes = [], {}, []
+    for name, bundle in lig.bundles.items():  # names checked by _check_names
+        line = lines[name]
+        ends = []
+        for att in (line.origin, line.insertion):
+            ends.append((*resolve(att), geometry.reference_poses[att.body].apply(att.point[None])[0]))
+        (body_a, pa, ga), (body_b, pb, gb) = ends
+        length = float(np.linalg.norm(gb - ga))
+        if not length > 0:
+            raise GeometryError(f"bundle {name}: origin and insertion coincide",
+                                key=f"ligaments.bundles.{name}", expected="a positive length")
+        strain = bundle.reference_strain
+        smith = ""
+        # Horn and intermeniscal strands keep the imaging rule: smith2019's menisci sit in
+        # their own reference pose, not where the meniscus joints put the wedges here
+        # (its horn strands measure 12-104 % strain at ours).
+        on_menisci = any(a.body.startswith("meniscus") for a in (line.origin, line.insertion))
+        if lig.l0_rule == "smith2019" and bundle.l0 is None and not on_menisci:
+            if line.smith_reference_strain is None:
+                raise InputError(f"bundle {name} has no smith2019 reference strain",
+                                 key="ligaments.l0_rule",
+                                 expected="'imaging' on the default knee")
+            # Composed, so a pre-strain effect (reference_strain) still acts on top.
+            strain = (1.0 + strain) * (1.0 + line.smith_reference_strain) - 1.0
+            smith = f", smith2019 strain {line.smith_reference_strain:.4f} composed"
+        l0 = bundle.l0 if bundle.l0 is not None else length / (1.0 + strain)
+        specs.append(LigamentSpec(name=name, body_a=body_a, point_a=pa, body_b=body_b, point_b=pb,
+                                  stiffness=bundle.stiffness, l0=l0, eps1=lig.transition_strain,
+                                  damping_lengthening=lig.damping_lengthening,
+                                  damping_shortening=lig.damping_shortening))
+        lengths[name] = length
+        rule = (f"l0 {l0:.2f} mm given" if bundle.l0 is not None else
+                f"l0 = {length:.2f} / (1 + {strain:.4g}) = {l0:.2f} mm{smith}")
+        notes.append(f"bundle {name}: {body_a} -> {body_b}, k {bundle.stiffness:g} N, imaging "
+                     f"length {length:.2f} mm, {rule} ({line.source})")
+    left = [b for b in SOURCE_BUNDLES if b not in lig.bundles]
+    if left:
+        notes.append("source bundles not in the scenario (left out): " + ", ".join(left))
+    return specs, lengths, notes
+
+
+def _extra_strands(scenario, geometry, smith, resolve):
+    """The scenario's left-out smith2019 strands (ligaments.extra_strands), if switched on."""
+    extra = scenario.ligaments.extra_strands
+    if extra.stiffness_scale == 0.0:
+        return [], []
+    if geometry.source != "lenhart2015":
+        raise InputError("extra strands exist only on the Lenhart knee (smith2019.osim)",
+                         key="ligaments.extra_strands.stiffness_scale",
+                         expected="0 on the default knee", got=extra.stiffness_scale)
+    lig = scenario.ligaments
+    rows, notes = extra_strand_lines(smith, extra.families)
+    specs = []
+    for line, slack, k in rows:
+        (body_a, pa), (body_b, pb) = resolve(line.origin), resolve(line.insertion)
+        specs.append(LigamentSpec(name=line.name, body_a=body_a, point_a=pa, body_b=body_b,
+                                  point_b=pb, stiffness=k * extra.stiffness_scale, l0=slack,
+                                  eps1=lig.transition_strain,
+                                  damping_lengthening=lig.damping_lengthening,
+                                  damping_shortening=lig.damping_shortening))
+    notes.append(f"extra strands (left out of the source set, added): {len(specs)} of "
+                 f"{', '.join(extra.families)}, smith2019 slack lengths, stiffness × "
+                 f"{extra.stiffness_scale:g}, straight lines")
+    return specs, notes
+
+
+# ----------------------------------------------------------------------------------- quadriceps
+
+
+def _pose_in_femur(smith, body: str):
+    """(R, t) of smith2019 ``body``'s frame in femur_distal_r's (joints at default coordinates)."""
+    from ..io.osim import child_pose_in_parent_body
+
+    known = {"femur_distal_r": (np.eye(3), np.zeros(3))}
+    changed = True
+    while body not in known and changed:
+        changed = False
+        for joint in smith.joints.values():
+            p, c = joint.parent.body, joint.child.body
+            if (p in known) == (c in known):
+                continue
+            try:
+                r, t = child_pose_in_parent_body(joint)
+            except InputError:  # spline-driven joints elsewhere in the body are never needed
+                continue
+            if p in known:
+                rp, tp = known[p]
+                known[c] = (rp @ r, rp @ t + tp)
+            else:
+                rc, tc = known[c]
+                # parent in child: (rᵀ, −rᵀt), then into the femur frame
+                known[p] = (rc @ r.T, tc - rc @ r.T @ t)
+            changed = True
+    if body not in known:
+        raise GeometryError(f"no joint chain from femur_distal_r to '{body}'", file=smith.file)
+    return known[body]
+
+
+def _quadriceps(scenario, geometry, smith):
+    q = scenario.knee.quadriceps
+    lines, notes = [], []
+    table = DEFAULT_QUADRICEPS if geometry.source == "default" else LENHART_QUADRICEPS
+    for line in q.lines:  # names checked by _check_names
+        if geometry.source == "default":
+            lm = geometry.landmarks.get(table[line])
+            if lm is None or (lm.body1, lm.body2) != ("femur", "patella"):
+                raise GeometryError(f"default knee landmark '{table[line]}' missing or not "
+                                    "femur -> patella", key=f"landmarks.{table[line]}")
+            origin, point = np.asarray(lm.point1, float), np.asarray(lm.point2, float)
+            notes.append(f"quadriceps {line}: landmark {lm.name}")
+        else:
+            muscle = smith.muscle(table[line])
+            pts = muscle.path.points
+            k = next((j for j, p in enumerate(pts) if p.body == "patella_r" and j > 0), None)
+            if k is None or pts[k - 1].body == "patella_r":
+                raise GeometryError(f"muscle {muscle.name} has no path point on the patella "
+                                    "after one off it", file=smith.file)
+            prev = pts[k - 1]
+            r, t = _pose_in_femur(smith, prev.body)
+            origin = r @ np.asarray(prev.location, float) + t
+            point = np.asarray(pts[k].location, float)
+            wraps = f", ignoring its wrap over {', '.join(muscle.path.wraps)}" if muscle.path.wraps else ""
+            notes.append(f"quadriceps {line}: smith2019 {muscle.name} from {pts[k].name} (patella) "
+                         f"towards {prev.name} ({prev.body}, joints at default coordinates){wraps}")
+        lines.append(QuadricepsLine(line, tuple(point), tuple(origin), q.force_per_line))
+    return tuple(lines), notes
+
+
+# ----------------------------------------------------------------------------------- the knee
+
+
+def _check_names(scenario, geometry: KneeGeometry) -> None:
+    """Refuse unknown bundle and quadriceps names before any expensive step."""
+    for name in scenario.ligaments.bundles:
+        if name not in SOURCE_BUNDLES:
+            raise InputError(f"knee '{geometry.source}' has no attachments for bundle '{name}'",
+                             key=f"ligaments.bundles.{name}",
+                             expected="one of " + ", ".join(SOURCE_BUNDLES))
+    table = DEFAULT_QUADRICEPS if geometry.source == "default" else LENHART_QUADRICEPS
+    for i, line in enumerate(scenario.knee.quadriceps.lines):
+        if line not in table:
+            raise InputError(f"unknown quadriceps line '{line}'", key=f"knee.quadriceps.lines[{i}]",
+                             expected="one of " + ", ".join(table))
+
+
+def _reference_loads(model_parts, contacts, tibiofemoral, patellofemoral, meniscal) -> list[str]:
+    """Notes on contact already loaded at the reference pose (overlapping meshes): force [N] and
+    deepest penetration [mm] per contact group."""
+    poses = {b.name: (np.asarray(b.position), np.asarray(b.rotation)) for b in model_parts.bodies}
+    zero = (np.zeros(3), np.zeros(3))
+    groups = {}
+    to_femur = {names[0] for names in meniscal.values() if names}
+    for pair in model_parts.contact_pairs:
+        res = contacts[pair.contact].evaluate(poses[pair.body_a], poses[pair.body_b], zero, zero)
+        group = ("tibiofemoral" if pair.name in tibiofemoral else
+                 "patellofemoral" if pair.name == patellofemoral else
+                 "meniscus-femur" if pair.name in to_femur else
+                 "meniscus-tibia" if pair.body_b in meniscal else pair.name)
+        g = groups.setdefault(group, [0.0, 0.0, 0, ""])
+        force = float(np.linalg.norm(res.force_b))
+        g[0] += force
+        deepest = float(res.penetration.max(initial=0.0))
+        g[1] = max(g[1], deepest)
+        g[2] += force > 0
+        band = contacts[pair.contact].sdf.band
+        if deepest >= band - 1e-3:  # the field saturates there: the true overlap may be deeper
+            g[3] = f" (= the SDF band {band:g} mm: the overlap may be deeper)"
+    loaded = {k: v for k, v in groups.items() if v[0] > 0}
+    if not loaded:
+        return ["contact at the reference pose: none carries force (the meshes do not overlap)"]
+    return ["contact at the reference pose: meshes overlap, loads before any motion: " + "; ".join(
+        f"{k} {v[0]:.1f} N over {v[2]} contact(s), deepest {v[1]:.2f} mm{v[3]}"
+        for k, v in loaded.items())]
+
+
+def describe_knee(scenario, geometry: KneeGeometry | None = None) -> KneeModel:
+    """The knee model of ``scenario`` (a validated :class:`kneeexu.scenario.schema.Scenario`) on
+    ``geometry`` (default: the knee its ``geometry`` section names)."""
+    geometry = geometry if geometry is not None else load_knee(scenario.geometry)
+    _check_names(scenario, geometry)
+    notes = list(geometry.notes)
+    femur, note = _femur(geometry)
+    notes.append(note)
+    bodies = {"femur": femur}
+    for name in ("tibia", "patella"):
+        bodies[name], note = _bone_body(geometry, name)
+        notes.append(note)
+
+    wedges, bushings, joints = {}, [], {}
+    for side in SIDES:
+        meniscus = scenario.knee.menisci.get(side)
+        if meniscus is None:
+            raise InputError(f"no {side} meniscus", key=f"knee.menisci.{side}",
+                             expected="wedge_angle, moduli and damping_ratio for both menisci")
+        wb = wedge_bodies(geometry, side, meniscus.wedge_angle)
+        wedges[side] = wb
+        for w in wb:
+            bodies[w.name] = w.spec
+        for spec, joint in joint_bushings(wb, meniscus):
+            bushings.append(spec)
+            joints[spec.name] = joint
+        whole = mass_properties(geometry.surface(f"meniscus_{side}").mesh, DENSITY_MENISCUS)
+        kind = "explicit matrix" if meniscus.matrix is not None else "derived from tissue moduli"
+        notes.append(f"meniscus {side}: {len(wb)} wedges of {math.degrees(meniscus.wedge_angle):g}°, "
+                     f"{_kg(sum(w.spec.mass for w in wb))} (whole meniscus {_kg(whole.mass)}), "
+                     f"{len(wb) - 1} 6x6 joints ({kind}), damping {meniscus.damping_ratio:g} s x K")
+
+    smith, report = None, ()
+    if geometry.source == "default":
+        lines = default_bundle_lines(geometry)
+    elif geometry.source == "lenhart2015":
+        smith = read_smith2019()
+        lines, report = lenhart_bundle_lines(geometry, smith)
+        notes.append("Lenhart ligaments: smith2019.osim strands mapped onto the source bundles:")
+        notes.extend("  " + line for line in format_report(report))
+    else:
+        raise GeometryError(f"no ligament attachments for knee '{geometry.source}'",
+                            key="geometry.knee", expected="default or lenhart2015")
+    ligaments, lengths, lig_notes = _ligaments(scenario, geometry, lines, wedges)
+    notes.extend(lig_notes)
+    extra, extra_notes = _extra_strands(scenario, geometry, smith, _resolver(wedges))
+    ligaments += extra
+    notes.extend(extra_notes)
+
+    contacts = knee_contacts(scenario, geometry, bodies, wedges)
+    notes.extend(contacts.notes)
+    quadriceps, q_notes = _quadriceps(scenario, geometry, smith)
+    notes.extend(q_notes)
+
+    parts = KneeParts(bodies=tuple(bodies.values()), ligaments=tuple(ligaments),
+                      bushings=tuple(bushings), contact_pairs=tuple(contacts.pairs))
+    notes.extend(_reference_loads(parts, contacts.objects, contacts.tibiofemoral,
+                                  contacts.patellofemoral, contacts.meniscal))
+    wedge_names = {side: tuple(w.name for w in wb) for side, wb in wedges.items()}
+    return KneeModel(
+        name=scenario.name, source=geometry.source, parts=parts,
+        contacts=MappingProxyType(dict(contacts.objects)), quadriceps=quadriceps,
+        flexion_axis=geometry.flexion_axis,
+        bundle_groups=MappingProxyType({s.name: (s.name,) for s in ligaments}),
+        wedges=MappingProxyType(wedge_names),
+        patellofemoral_contact=contacts.patellofemoral,
+        patellar_element_areas=contacts.patellar_element_areas,
+        tibiofemoral_contacts=tuple(contacts.tibiofemoral),
+        notes=tuple(notes),
+        bundle_imaging_lengths=MappingProxyType(lengths),
+        meniscus_joints=MappingProxyType(joints),
+        meniscal_contacts=MappingProxyType(dict(contacts.meniscal)),
+        tibia_carried=("tibia",) + tuple(n for side in SIDES for n in wedge_names[side]),
+        bundle_report=report,
+    )
+
+
+# ----------------------------------------------------------------------------------- helpers
+
+
+def body_poses(model: KneeModel, flexion: float = 0.0) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Start pose (position [mm], rotation) of every body, with the tibia and the bodies it
+    carries (the wedges) rotated rigidly by ``flexion`` [rad] about the model's flexion axis."""
+    point, direction = (np.asarray(v, float) for v in model.flexion_axis)
+    r = rotation_about(direction, flexion)
+    out = {}
+    for b in model.parts.bodies:
+        pos, rot = np.asarray(b.position), np.asarray(b.rotation)
+        if b.name in model.tibia_carried:
+            pos, rot = r @ (pos - point) + point, r @ rot
+        out[b.name] = (pos, rot)
+    return out
+
+
+def ligament_lengths(model: KneeModel, poses: dict | None = None) -> dict[str, float]:
+    """Straight-line length [mm] of every ligament at ``poses`` (default: the start poses)."""
+    poses = poses if poses is not None else body_poses(model)
+    out = {}
+    for lig in model.parts.ligaments:
+        (pa, ra), (pb, rb) = poses[lig.body_a], poses[lig.body_b]
+        a = pa + ra @ np.asarray(lig.point_a)
+        b = pb + rb @ np.asarray(lig.point_b)
+        out[lig.name] = float(np.linalg.norm(b - a))
+    return out
+
+
+def meniscus_joint_table(model: KneeModel) -> list[dict]:
+    """One row per meniscus joint: name, L [mm], A [mm²], I_r, I_z, J [mm⁴], Kθ, Kr, Kz [N/mm],
+    TKθ, TKr, TKz [N·mm/rad]."""
+    rows = []
+    for name, j in model.meniscus_joints.items():
+        p = j.params
+        rows.append({"joint": name, "L": j.length, "A": j.area, "I_r": j.i_r, "I_z": j.i_z,
+                     "J": j.torsion, "k_theta": p.k_theta, "k_r": p.k_r, "k_z": p.k_z,
+                     "tk_theta": p.tk_theta, "tk_r": p.tk_r, "tk_z": p.tk_z})
+    return rows
+
+
+def summary(model: KneeModel) -> list[str]:
+    """Counts and the meniscus joint statistics, as text lines."""
+    parts = model.parts
+    out = [f"knee {model.source} ({model.name}): {len(parts.bodies)} bodies "
+           f"({sum(len(v) for v in model.wedges.values())} wedges: "
+           + ", ".join(f"{k} {len(v)}" for k, v in model.wedges.items())
+           + f"), {len(parts.ligaments)} bundles, {len(parts.bushings)} meniscus joints, "
+           f"{len(parts.contact_pairs)} contact pairs"]
+    rows = meniscus_joint_table(model)
+    for side in model.wedges:
+        sel = [r for r in rows if r["joint"].startswith(f"meniscus_{side}_")]
+        if not sel:
+            continue
+        out.append(f"meniscus {side} joints (median [min, max]):")
+        for key, unit in (("L", "mm"), ("A", "mm²"), ("I_r", "mm⁴"), ("I_z", "mm⁴"), ("J", "mm⁴"),
+                          ("k_theta", "N/mm"), ("k_r", "N/mm"), ("k_z", "N/mm"),
+                          ("tk_theta", "N·mm/rad"), ("tk_r", "N·mm/rad"), ("tk_z", "N·mm/rad")):
+            v = np.array([r[key] for r in sel])
+            out.append(f"  {key:8s} {np.median(v):10.4g} [{v.min():.4g}, {v.max():.4g}] {unit}")
+    return out
+
+
+_TABLE_COLUMNS = (("L", "L [mm]"), ("A", "A [mm²]"), ("I_r", "I_r [mm⁴]"), ("I_z", "I_z [mm⁴]"),
+                  ("J", "J [mm⁴]"), ("k_theta", "Kθ [N/mm]"), ("k_r", "Kr = Kz [N/mm]"),
+                  ("tk_theta", "TKθ [N·mm/rad]"), ("tk_r", "TKr [N·mm/rad]"),
+                  ("tk_z", "TKz [N·mm/rad]"))
+
+
+def meniscus_markdown(model: KneeModel) -> str:
+    """Markdown tables of the meniscus joints: a median/min/max summary per meniscus and one
+    row per joint (what docs/meniscus_matrix_defaults.md shows)."""
+    rows = meniscus_joint_table(model)
+    head = "| " + " | ".join(h for _, h in _TABLE_COLUMNS) + " |"
+    rule = "|" + "---|" * len(_TABLE_COLUMNS)
+    out = [f"### {model.source} knee ({model.name})", ""]
+    for side, names in model.wedges.items():
+        sel = [r for r in rows if r["joint"].startswith(f"meniscus_{side}_")]
+        if not sel:
+            continue
+        out += [f"**{side}**: {len(names)} wedges, {len(sel)} joints", "",
+                "| | " + head[2:], "|---" + rule]
+        for label, fn in (("median", np.median), ("min", np.min), ("max", np.max)):
+            out.append(f"| {label} | " + " | ".join(
+                f"{fn([r[k] for r in sel]):.4g}" for k, _ in _TABLE_COLUMNS) + " |")
+        out.append("")
+    out += ["<details><summary>every joint</summary>", "", "| joint |" + head[1:], "|---" + rule]
+    for r in rows:
+        out.append(f"| {r['joint']} | " + " | ".join(f"{r[k]:.4g}" for k, _ in _TABLE_COLUMNS) + " |")
+    out += ["", "</details>", ""]
+    return "\n".join(out)
