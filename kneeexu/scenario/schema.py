@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Literal, Optional
 
+from .body_schema import Body
 from .validate import LawChoice
 
 
@@ -327,3 +328,4 @@ class Scenario:
     knee: Knee = field(default_factory=Knee)
     solver: Solver = field(default_factory=Solver)
     experiment: Optional[Experiment] = None
+    body: Optional[Body] = None

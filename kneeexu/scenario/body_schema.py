@@ -1,0 +1,85 @@
+"""What a scenario's ``body:`` section may say (validated by :mod:`.validate`).
+
+Defaults are the source's where it gives a value (joint springs and dampers); where it gives none
+(toe spring, skin bushings, the body proportions de Leva 1996 does not tabulate) the default is
+ours, and :mod:`kneeexu.body.anthropometric` says why.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+_DEG = 0.017453292519943295
+
+
+def _q(unit: str, **bounds) -> dict:
+    return {"unit": unit, **bounds}
+
+
+@dataclass(frozen=True)
+class JointSprings:
+    """Each revolute of every joint: the source's torsional spring and damper."""
+
+    stiffness: float = field(default=100.0 / _DEG, metadata=_q("N*mm/rad", nonnegative=True))
+    damping: float = field(default=20.0 / _DEG, metadata=_q("N*mm*s/rad", nonnegative=True))
+
+
+@dataclass(frozen=True)
+class Toe:
+    """The metatarsophalangeal revolute: where it cuts the foot (fraction of heel-to-toe-tip
+    length from the heel) and its torsional spring and damper."""
+
+    position: float = field(default=0.70, metadata={"range": (0.5, 0.9)})
+    stiffness: float = field(default=300.0 / _DEG, metadata=_q("N*mm/rad", positive=True))
+    damping: float = field(default=20.0 / _DEG, metadata=_q("N*mm*s/rad", nonnegative=True))
+
+
+@dataclass(frozen=True)
+class Skin:
+    """The five skin parts under each foot (tip, toes, ball, mid-foot, heel), each a small body
+    on a six-axis bushing to its foot segment."""
+
+    mass: float = field(default=5e-6, metadata=_q("t", positive=True))
+    stiffness: float = field(default=100.0, metadata=_q("N/mm", positive=True))
+    damping: float = field(default=1.0, metadata=_q("N*s/mm", nonnegative=True))
+    rotational_stiffness: float = field(default=1e5, metadata=_q("N*mm/rad", positive=True))
+    rotational_damping: float = field(default=100.0, metadata=_q("N*mm*s/rad", nonnegative=True))
+
+
+@dataclass(frozen=True)
+class Proportions:
+    """Body dimensions de Leva 1996 does not give, as fractions of stature (or of foot length)."""
+
+    ankle_height: float = field(default=0.039, metadata={"range": (0.02, 0.07)})
+    hip_spacing: float = field(default=0.0928, metadata={"range": (0.05, 0.15)})
+    shoulder_spacing: float = field(default=0.20, metadata={"range": (0.12, 0.30)})
+    heel_to_ankle: float = field(default=0.24, metadata={"range": (0.1, 0.4)})
+    scapula: tuple[float, ...] = field(default=(0.012, 0.045, 0.030))
+
+
+@dataclass(frozen=True)
+class Knees:
+    """Which knee each side gets: the anatomical knee part, a spherical joint (the source's
+    left knee) or a hinge about the flexion axis."""
+
+    right: Literal["anatomical", "spherical", "hinge"] = "anatomical"
+    left: Literal["anatomical", "spherical", "hinge"] = "spherical"
+
+
+@dataclass(frozen=True)
+class Body:
+    """A whole body. ``model: anthropometric`` builds it from height, mass and sex by the de Leva
+    1996 regression, with ellipsoids and the source's mean-density rule."""
+
+    model: Literal["anthropometric"] = "anthropometric"
+    height: float = field(default=1595.0, metadata=_q("mm", positive=True))
+    mass: float = field(default=0.059, metadata=_q("t", positive=True))
+    sex: Literal["female", "male"] = "female"
+    regression: Literal["deleva1996"] = "deleva1996"
+    density_rule: Literal["mean_density", "regression"] = "mean_density"
+    joints: JointSprings = field(default_factory=JointSprings)
+    toe: Toe = field(default_factory=Toe)
+    skin: Skin = field(default_factory=Skin)
+    proportions: Proportions = field(default_factory=Proportions)
+    knees: Knees = field(default_factory=Knees)
