@@ -151,6 +151,18 @@ class ContactCoupling:
             self._cache.popitem(last=False)
         return out
 
+    def commit(self, mbs) -> None:
+        """Between steps: a contact object that keeps state (the floor's friction anchors)
+        updates it from the converged state; cached results, which depend on it, are dropped."""
+        commit = getattr(self.contact, "commit", None)
+        if commit is None:
+            return
+        c = mbs.systemData.GetODE2Coordinates()[self._index]
+        c_t = mbs.systemData.GetODE2Coordinates_t()[self._index]
+        pose_b, vel_b = self._states[1].read(c, c_t)
+        commit(pose_b, vel_b)
+        self._cache.clear()
+
     def load_function(self, which: int):
         def contact_load(mbs, t, loadVector):
             return self.result(mbs, t)[which]
@@ -182,6 +194,13 @@ def finalize_contact_pair(mbs, handle: ContactHandle) -> None:
     index = handle.coupling.finalize(mbs)
     for load in handle.loads.values():
         mbs.systemData.AddODE2LoadDependencies(load, [int(i) for i in index])
+
+
+def commit_contacts(mbs, handles) -> None:
+    """Call from the pre-step function of a model with stateful contacts (the floor)."""
+    for h in handles.contacts.values():
+        if isinstance(h.coupling, ContactCoupling):
+            h.coupling.commit(mbs)
 
 
 def add_contact_sensors(mbs, handle: ContactHandle) -> None:

@@ -40,7 +40,7 @@ class PreslidingFriction:
     stiction_velocity: float = field(default=100.0, metadata={"unit": "mm/s", "positive": True})
     friction_velocity: float = field(default=1000.0, metadata={"unit": "mm/s", "positive": True})
     presliding: float = field(default=0.5, metadata={"unit": "mm", "positive": True})
-    damping_time: float = field(default=2e-3, metadata={"unit": "s", "nonnegative": True})
+    damping_time: float = field(default=5e-3, metadata={"unit": "s", "nonnegative": True})
 
     def __post_init__(self):
         check_fields(self)

@@ -1,0 +1,84 @@
+"""A foot block on the floor: carries its weight, sticks below the friction limit, slides above
+it with the dynamic coefficient. Physics through Exudyn with the builder's contact loads."""
+
+import exudyn as exu
+import numpy as np
+import pytest
+from exudyn import itemInterface as eii
+
+from kneeexu.contact.floor import FloorContact
+from kneeexu.mbs import build, run_dynamic, solver_settings
+from kneeexu.mbs.contact_loads import commit_contacts
+from kneeexu.parts import KneeParts, MeshContactPairSpec, RigidBodySpec
+from kneeexu.tissues import presliding_friction
+from kneeexu.tissues.hertz_contact import FOOT_GROUND
+
+MASS = 1e-3            # t: a 1 kg block
+WEIGHT = MASS * 9810.0  # N
+RADIUS = 10.0
+CORNERS = np.array([[x, -20.0, z] for x in (-50.0, 50.0) for z in (-25.0, 25.0)])
+
+
+def _run(push: float, end: float = 0.6):
+    """The block dropped 0.05 mm onto the floor, pushed along +x by ``push`` [N] from 0.2 s."""
+    contact = FloorContact(CORNERS, RADIUS, FOOT_GROUND)
+    # Start at the static penetration so the run settles fast.
+    depth = (WEIGHT / 4 / FOOT_GROUND.stiffness) ** (1 / FOOT_GROUND.exponent)
+    y0 = 20.0 + RADIUS - depth
+    inertia = MASS / 12 * np.diag([40.0 ** 2 + 50 ** 2, 100 ** 2 + 50 ** 2, 100 ** 2 + 40 ** 2])
+    parts = KneeParts(bodies=(RigidBodySpec("floor", 0.0, fixed=True),
+                              RigidBodySpec("block", MASS, inertia=inertia, position=(0, y0, 0))),
+                      contact_pairs=(MeshContactPairSpec("ground", "floor", "floor", "block"),))
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    handles = build(mbs, parts, contacts={"floor": contact}, assemble=False)
+    block = handles["block"]
+    mbs.AddLoad(eii.LoadForceVector(markerNumber=block.marker, bodyFixed=False,
+                                    loadVectorUserFunction=lambda mbs, t, v: [
+                                        push if t >= 0.2 else 0.0, 0.0, 0.0]))
+
+    def pre_step(mbs, t):
+        commit_contacts(mbs, handles)
+        return True
+
+    mbs.SetPreStepUserFunction(pre_step)
+    report = run_dynamic(mbs, solver_settings(end, 1e-3), handles)
+    return report.sensor_data, contact
+
+
+def _force(data, t):
+    f = data["ground/force_b"]
+    return f[np.searchsorted(f[:, 0], t), 1:]
+
+
+def test_the_block_carries_its_weight():
+    data, contact = _run(0.0, end=0.3)
+    assert _force(data, 0.29)[1] == pytest.approx(WEIGHT, rel=1e-3)
+    assert np.all(contact.committed.normal > 0) and np.ptp(contact.committed.normal) < 1e-3 * WEIGHT
+
+
+def test_the_block_sticks_below_the_friction_limit():
+    push = 0.5 * presliding_friction.SOURCE.static * WEIGHT
+    data, _ = _run(push, end=0.8)
+    x = data["block/position"]
+
+    def at(t):
+        return x[np.searchsorted(x[:, 0], t), 1]
+
+    expected = presliding_friction.stick_deflection(0.5)   # δ·atanh(0.5) ≈ 0.27 mm
+    assert at(0.79) - at(0.2) == pytest.approx(expected, rel=0.05)
+    assert abs(at(0.79) - at(0.6)) < 2e-3                 # at rest, not creeping
+    assert abs(data["block/velocity"][-1, 1]) < 0.05       # mm/s
+    assert _force(data, 0.79)[0] == pytest.approx(-push, rel=1e-3)
+
+
+def test_the_block_slides_above_it_with_the_dynamic_coefficient():
+    push = 1.0 * WEIGHT
+    data, _ = _run(push, end=0.8)
+    v = data["block/velocity"]
+    fast = v[:, 1] > presliding_friction.SOURCE.friction_velocity
+    assert fast.any(), "the block should pass the friction transition velocity"
+    t = v[np.argmax(fast), 0] + 0.05
+    friction = -_force(data, t)[0]
+    normal = _force(data, t)[1]
+    assert friction / normal == pytest.approx(0.7, rel=0.01)
