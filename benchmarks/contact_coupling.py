@@ -39,7 +39,7 @@ import trimesh  # noqa: E402
 
 from kneeexu.mbs import build, run_dynamic, solver_settings  # noqa: E402
 from kneeexu.contact import MeshContact, build_sdf  # noqa: E402
-from kneeexu.parts import KneeParts, MeshContactPairSpec, RigidBodySpec  # noqa: E402
+from kneeexu.parts import Parts, MeshContactPairSpec, RigidBodySpec  # noqa: E402
 from kneeexu.tissues import hertz_contact  # noqa: E402
 
 COUPLINGS = ("loads", "batched", "batched_numerical")
@@ -90,7 +90,7 @@ def model(n: int, seed: int = 7):
             velocity=tuple(rng.uniform(-2.0, 2.0, 3)),
             angular_velocity=tuple(rng.uniform(-0.5, 0.5, 3))))
         pairs.append(MeshContactPairSpec(f"c{i:03d}", "wedge", "slab", f"w{i:03d}"))
-    return KneeParts(bodies=tuple(bodies), contact_pairs=tuple(pairs)), {"wedge": contact}
+    return Parts(bodies=tuple(bodies), contact_pairs=tuple(pairs)), {"wedge": contact}
 
 
 NEWTON_VARIANTS = {"maxmod8": {"maxModifiedNewtonIterations": 8},

@@ -47,7 +47,7 @@ from kneeexu.mbs import SimulationFailed  # noqa: E402
 from kneeexu.mbs.contact_batch import BatchedPair  # noqa: E402
 from kneeexu.experiments import passive_flexion as pfx  # noqa: E402
 from kneeexu.knee import describe_knee  # noqa: E402
-from kneeexu.parts import KneeParts  # noqa: E402
+from kneeexu.parts import Parts  # noqa: E402
 from kneeexu.paths import PROJECT_ROOT, jam_knee_dir  # noqa: E402
 
 YAML = {"default": "knee_passive_flexion.yaml", "lenhart": "knee_passive_flexion_lenhart.yaml"}
@@ -175,7 +175,7 @@ def bench_knee(name: str, args) -> None:
     rows.append(loads)
     free = dict(contacts_enabled=False, gravity=False, quadriceps=False)
     nc = _solve("no contacts", knee, sc, args.split_time, **free)
-    bare = dataclasses.replace(knee, parts=KneeParts(bodies=parts.bodies,
+    bare = dataclasses.replace(knee, parts=Parts(bodies=parts.bodies,
                                                      bushings=parts.bushings))
     nl = _solve("no ligaments", bare, sc, args.split_time, **free)
     rows += [nc, nl]

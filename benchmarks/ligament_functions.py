@@ -23,14 +23,14 @@ import exudyn as exu  # noqa: E402
 import numpy as np  # noqa: E402
 
 from kneeexu.mbs import build, run_dynamic, solver_settings  # noqa: E402
-from kneeexu.parts import KneeParts, LigamentSpec, RigidBodySpec  # noqa: E402
+from kneeexu.parts import Parts, LigamentSpec, RigidBodySpec  # noqa: E402
 
 N_LIGAMENTS = 30
 STEP = 1e-3  # s
 END_TIME = 1.0  # s
 
 
-def _parts() -> KneeParts:
+def _parts() -> Parts:
     rng = np.random.default_rng(1991)
     femur = RigidBodySpec("femur", 0.0, fixed=True, position=(0.0, 0.0, 0.0))
     tibia = RigidBodySpec("tibia", 3e-3, com=(0.0, -150.0, 0.0),
@@ -46,7 +46,7 @@ def _parts() -> KneeParts:
         ligaments.append(LigamentSpec(f"lig{i:02d}", "femur", a, "tibia", b,
                                       stiffness=float(rng.uniform(1500.0, 6000.0)),
                                       l0=float(length / (1.0 + rng.uniform(0.01, 0.05)))))
-    return KneeParts(bodies=(femur, tibia), ligaments=tuple(ligaments))
+    return Parts(bodies=(femur, tibia), ligaments=tuple(ligaments))
 
 
 def _scalar_law(spec):

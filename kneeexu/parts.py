@@ -5,7 +5,7 @@ in N·mm, rotational stiffness in N·mm/rad. Points and frames of a body are in 
 whose origin is the body's *reference point* (where the builder applies contact forces) and whose
 pose in the global frame (x anterior, y superior, z lateral) is ``position`` / ``rotation``.
 
-The builder in :mod:`kneeexu.mbs` turns a :class:`KneeParts` into Exudyn items.
+The builder in :mod:`kneeexu.mbs` turns a :class:`Parts` into Exudyn items.
 """
 
 from __future__ import annotations
@@ -192,6 +192,67 @@ class BushingSpec:
 
 
 @dataclass(frozen=True)
+class RevoluteSpec:
+    """A revolute joint between two bodies with a torsional spring-damper and a torque actuator
+    about its axis: the source's joints (three of them make a spherical joint).
+
+    The joint frame is given in both bodies as for :class:`BushingSpec`; its z axis is the joint
+    axis. ``stiffness`` [N·mm/rad] and ``damping`` [N·mm·s/rad] act on the angle of frame b about
+    z relative to frame a, unloaded at ``offset`` [rad]; ``actuated`` joints take a torque
+    [N·mm] set by a controller.
+    """
+
+    name: str
+    body_a: str
+    body_b: str
+    position_a: Vec3 = _ZERO3
+    rotation_a: Mat3 = _IDENTITY
+    position_b: Vec3 = _ZERO3
+    rotation_b: Mat3 = _IDENTITY
+    stiffness: float = 0.0
+    damping: float = 0.0
+    offset: float = 0.0
+    actuated: bool = True
+
+    def __post_init__(self):
+        _name(self.name, "revolute name")
+        for key in ("a", "b"):
+            _set(self, f"position_{key}", _vec(getattr(self, f"position_{key}"), 3,
+                                               f"revolute '{self.name}' position_{key}"))
+            _set(self, f"rotation_{key}", _rotation(getattr(self, f"rotation_{key}"),
+                                                    f"revolute '{self.name}' rotation_{key}"))
+        for attr in ("stiffness", "damping"):
+            v = getattr(self, attr)
+            if not (np.isfinite(v) and v >= 0):
+                raise InputError(f"revolute '{self.name}' {attr} must be >= 0", got=v)
+
+    @staticmethod
+    def about_global_axis(name: str, body_a: RigidBodySpec, body_b: RigidBodySpec, position,
+                          axis, **kwargs) -> "RevoluteSpec":
+        """A revolute about ``axis`` through ``position`` [mm], both global at the bodies'
+        start poses."""
+        frame = BushingSpec.at_global_frame(name, body_a, body_b, position,
+                                            frame_with_z(axis), stiffness=np.zeros((6, 6)),
+                                            damping=np.zeros((6, 6)))
+        return RevoluteSpec(name, body_a.name, body_b.name, frame.position_a, frame.rotation_a,
+                            frame.position_b, frame.rotation_b, **kwargs)
+
+
+def frame_with_z(axis) -> np.ndarray:
+    """A rotation matrix whose third column is the unit ``axis`` (the others completing a
+    right-handed frame, the first as close to global x as the axis allows)."""
+    z = np.asarray(_vec(axis, 3, "axis"))
+    n = np.linalg.norm(z)
+    if n == 0:
+        raise InputError("an axis must not be the zero vector")
+    z = z / n
+    ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = ref - (ref @ z) * z
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+@dataclass(frozen=True)
 class MeshContactPairSpec:
     """Contact between two bodies evaluated by a contact object known by name ``contact``.
 
@@ -213,8 +274,8 @@ class MeshContactPairSpec:
 
 
 @dataclass(frozen=True)
-class KneeParts:
-    """Everything the builder adds: bodies, ligaments, bushings and contact pairs.
+class Parts:
+    """Everything the builder adds: bodies, ligaments, bushings, contact pairs and revolutes.
 
     Names are unique across all parts; every referenced body exists.
     """
@@ -223,19 +284,21 @@ class KneeParts:
     ligaments: tuple[LigamentSpec, ...] = ()
     bushings: tuple[BushingSpec, ...] = ()
     contact_pairs: tuple[MeshContactPairSpec, ...] = field(default=())
+    revolutes: tuple[RevoluteSpec, ...] = ()
 
     def __post_init__(self):
-        for attr in ("bodies", "ligaments", "bushings", "contact_pairs"):
+        for attr in ("bodies", "ligaments", "bushings", "contact_pairs", "revolutes"):
             _set(self, attr, tuple(getattr(self, attr)))
         seen: set[str] = set()
-        for part in self.bodies + self.ligaments + self.bushings + self.contact_pairs:
+        for part in (self.bodies + self.ligaments + self.bushings + self.contact_pairs
+                     + self.revolutes):
             if part.name in seen:
                 raise InputError(f"part name '{part.name}' is used twice",
                                  expected="unique names across bodies, ligaments, bushings "
                                           "and contact pairs")
             seen.add(part.name)
         bodies = {b.name: b for b in self.bodies}
-        for part in self.ligaments + self.bushings + self.contact_pairs:
+        for part in self.ligaments + self.bushings + self.contact_pairs + self.revolutes:
             for end in (part.body_a, part.body_b):
                 if end not in bodies:
                     raise InputError(f"'{part.name}' refers to unknown body '{end}'",

@@ -11,7 +11,7 @@ from exudyn.rigidBodyUtilities import RotationMatrixZ
 
 from kneeexu.mbs import build
 from kneeexu.errors import InputError
-from kneeexu.parts import (BushingSpec, KneeParts, LigamentSpec, MeshContactPairSpec,
+from kneeexu.parts import (BushingSpec, Parts, LigamentSpec, MeshContactPairSpec,
                                 RigidBodySpec)
 
 
@@ -70,11 +70,11 @@ def test_parts_check_names_and_references():
     a, b = RigidBodySpec("femur", 0.0, fixed=True), _body("tibia")
     lig = LigamentSpec("acl", "femur", (0, 0, 0), "tibia", (0, 0, 0), stiffness=1.0, l0=1.0)
     with pytest.raises(InputError, match="twice"):
-        KneeParts(bodies=(a, b, _body("acl")), ligaments=(lig,))
+        Parts(bodies=(a, b, _body("acl")), ligaments=(lig,))
     with pytest.raises(InputError, match="unknown body 'tibia'"):
-        KneeParts(bodies=(a,), ligaments=(lig,))
+        Parts(bodies=(a,), ligaments=(lig,))
     with pytest.raises(InputError, match="two fixed"):
-        KneeParts(bodies=(a, RigidBodySpec("pelvis", 0.0, fixed=True)),
+        Parts(bodies=(a, RigidBodySpec("pelvis", 0.0, fixed=True)),
                   ligaments=(LigamentSpec("x", "femur", (0, 0, 0), "pelvis", (0, 0, 0),
                                           stiffness=1.0, l0=1.0),))
     with pytest.raises(InputError, match="itself"):
@@ -83,7 +83,7 @@ def test_parts_check_names_and_references():
 
 def test_handles_name_every_item():
     femur, tibia = RigidBodySpec("femur", 0.0, fixed=True), _body("tibia", position=(0, -40, 0))
-    parts = KneeParts(
+    parts = Parts(
         bodies=(femur, tibia),
         ligaments=(LigamentSpec("acl", "femur", (0, 0, 0), "tibia", (0, 0, 0),
                                 stiffness=100.0, l0=45.0),),

@@ -274,7 +274,8 @@ def _joints(body, lm, L_foot, segments):
             segments[nm] = Segment(name=nm, origin=tuple(at), mass=skin.mass, com=(0.0, 0.0, 0.0),
                                    inertia=tuple(map(tuple, np.eye(3) * 0.4 * skin.mass * SKIN_RADIUS ** 2)),
                                    ellipsoid=Ellipsoid((SKIN_RADIUS, SKIN_RADIUS, r)))
-            bushings.append(Bushing(nm, foot_part + s, nm, tuple(at), skin.stiffness, skin.damping,
+            bushings.append(Bushing(nm + "_bushing", foot_part + s, nm, tuple(at), skin.stiffness,
+                                    skin.damping,
                                     skin.rotational_stiffness, skin.rotational_damping))
     return tuple(joints), tuple(bushings), sites
 

@@ -71,6 +71,18 @@ class Joint:
         return np.asarray(self.axes, dtype=float).T
 
 
+SPHERICAL_AXIS_NAMES = ("flexion", "adduction", "rotation")
+
+
+def revolute_names(joint: "Joint") -> tuple[str, ...]:
+    """The revolutes a joint is built from, in axis order: ``<joint>_flexion``, ``_adduction``,
+    ``_rotation`` for a spherical joint (axes z, x, y), the joint's name for a revolute, none for
+    the anatomical knee (its part has its own coordinates)."""
+    if joint.kind == "spherical":
+        return tuple(f"{joint.name}_{a}" for a in SPHERICAL_AXIS_NAMES)
+    return (joint.name,) if joint.kind == "revolute" else ()
+
+
 @dataclass(frozen=True)
 class Site:
     """A named frame on a segment, where a part attaches (the knee) or a marker sits:

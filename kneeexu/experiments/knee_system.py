@@ -28,7 +28,7 @@ from ..mbs import DEFAULT_GRAVITY, Handles, assemble_system, build
 from ..mbs.drivers import FlexionDriverHandle, add_driver_sensors, add_flexion_driver
 from ..errors import InputError
 from ..knee.model import KneeModel, QuadricepsLine
-from ..parts import KneeParts
+from ..parts import Parts
 
 OVT = exu.OutputVariableType
 FEMUR, TIBIA, PATELLA = "femur", "tibia", "patella"
@@ -199,8 +199,8 @@ def add_shank_rotation_restraint(mbs, knee: KneeModel, handles: Handles, stiffne
         visualization=eii.VObjectConnectorRigidBodySpringDamper(show=False)))
 
 
-def _without_contacts(parts: KneeParts) -> KneeParts:
-    return KneeParts(bodies=parts.bodies, ligaments=parts.ligaments, bushings=parts.bushings)
+def _without_contacts(parts: Parts) -> Parts:
+    return Parts(bodies=parts.bodies, ligaments=parts.ligaments, bushings=parts.bushings)
 
 
 def build_knee_system(knee: KneeModel, *, ligament_backend: str = "symbolic",

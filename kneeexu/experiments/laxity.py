@@ -15,11 +15,8 @@ How the markers drive it (the source's bushings, Table 2.1):
    that rest state is the minimum of the springs' energy, found here directly by least squares.
    The localizer is then fixed to the tibia there.
 3. Recorded motion: each localizer marker on the tibia is pulled towards its recorded position
-   by a soft bushing (10 N/mm, 1 N·s/mm; no torque). The spring's anchor moves with the record:
-   an Exudyn Cartesian spring-damper to a ground point whose ``offset`` is set to the recorded
-   position for the end of every step, with a force d·v_marker on the tibia point so that the
-   damper acts on the velocity relative to the marker, not on the absolute one. A marker in an
-   unbridged gap is switched off for those steps.
+   by a soft bushing (10 N/mm, 1 N·s/mm; no torque) whose anchor moves with the record, the
+   damper acting on the velocity relative to the marker (:mod:`kneeexu.mbs.marker_bushings`).
 
 Ligament lengths and forces come from the builder's sensors; :func:`peaks` gives each bundle's
 maximum force and length over the run for the calibration.
@@ -34,21 +31,21 @@ from types import MappingProxyType
 
 import exudyn as exu
 import numpy as np
-from exudyn import itemInterface as eii
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 from ..mbs import SimulationFailed, assemble_system, build, run_dynamic, solver_settings
+from ..mbs.marker_bushings import MarkerAnchors, add_marker_bushings
 from ..errors import InputError
 from ..kinematics.grood_suntay import JointFrames
 from ..knee.model import KneeModel
-from ..parts import KneeParts
+from ..parts import Parts
 from ..virtual_lab.rigid_fit import fit_track
 
 FEMUR, TIBIA = "femur", "tibia"
 
 
-def laxity_parts(knee: KneeModel, l0: dict | None = None) -> KneeParts:
+def laxity_parts(knee: KneeModel, l0: dict | None = None) -> Parts:
     """The tibiofemoral subsystem of ``knee``; ``l0`` [mm] replaces bundles' zero-load lengths."""
     keep = {FEMUR, TIBIA}
     l0 = dict(l0 or {})
@@ -60,7 +57,7 @@ def laxity_parts(knee: KneeModel, l0: dict | None = None) -> KneeParts:
         raise InputError("zero-load lengths given for bundles the laxity model does not have",
                          key="l0", expected="tibiofemoral bundles: "
                          + ", ".join(g.name for g in ligaments), got=unknown)
-    return KneeParts(bodies=tuple(b for b in parts.bodies if b.name in keep),
+    return Parts(bodies=tuple(b for b in parts.bodies if b.name in keep),
                      ligaments=ligaments,
                      contact_pairs=tuple(c for c in parts.contact_pairs
                                          if {c.body_a, c.body_b} <= keep))
@@ -148,36 +145,6 @@ class LaxityRun:
                 {k: float(np.max(v)) if len(v) else 0.0 for k, v in self.length.items()})
 
 
-class _Anchors:
-    """Moves the marker springs' anchors along the record (pre-step: t = the step's end)."""
-
-    def __init__(self, mbs, springs, loads, time, positions, damping):
-        self.mbs, self.springs, self.loads = mbs, springs, loads
-        self.time, self.positions, self.damping = time, positions, damping
-        self.velocity = np.gradient(positions, time, axis=0)
-        self.active = [True] * len(springs)
-        self.stiffness = [list(mbs.GetObjectParameter(s, "stiffness")) for s in springs]
-
-    def __call__(self, t: float) -> None:
-        i = int(np.clip(np.searchsorted(self.time, t) - 1, 0, len(self.time) - 2))
-        w = float(np.clip((t - self.time[i]) / (self.time[i + 1] - self.time[i]), 0.0, 1.0))
-        pos = (1 - w) * self.positions[i] + w * self.positions[i + 1]
-        vel = (1 - w) * self.velocity[i] + w * self.velocity[i + 1]
-        for j, (spring, load) in enumerate(zip(self.springs, self.loads)):
-            seen = bool(np.all(np.isfinite(pos[j])) and np.all(np.isfinite(vel[j])))
-            if seen != self.active[j]:
-                self.mbs.SetObjectParameter(spring, "stiffness",
-                                            self.stiffness[j] if seen else [0.0] * 3)
-                self.mbs.SetObjectParameter(spring, "damping",
-                                            [self.damping] * 3 if seen else [0.0] * 3)
-                self.active[j] = seen
-            if seen:
-                self.mbs.SetObjectParameter(spring, "offset", pos[j].tolist())
-                self.mbs.SetLoadParameter(load, "loadVector", (self.damping * vel[j]).tolist())
-            else:
-                self.mbs.SetLoadParameter(load, "loadVector", [0.0, 0.0, 0.0])
-
-
 def replay(knee: KneeModel, l0: dict | None, time_s, tibia_markers, tibia_local, bushings, *,
            step: float, record_period: float | None = None, newton_rel_tol: float = 1e-6,
            max_halvings: int = 2) -> LaxityRun:
@@ -192,23 +159,11 @@ def replay(knee: KneeModel, l0: dict | None, time_s, tibia_markers, tibia_local,
     handles = build(mbs, parts, contacts=contacts, gravity=(0.0, 0.0, 0.0), assemble=False,
                     contact_coupling="batched")
     tibia = handles[TIBIA]
-    ground = mbs.AddObject(eii.ObjectGround(name="lab"))
-    origin = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0] * 3))
-    first = np.nan_to_num(tibia_markers[0])
-    springs, loads = [], []
-    k, d = bushings.marker_stiffness, bushings.marker_damping
-    for j, point in enumerate(np.asarray(tibia_local, float)):
-        m = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=tibia.body,
-                                                 localPosition=point.tolist()))
-        springs.append(mbs.AddObject(eii.ObjectConnectorCartesianSpringDamper(
-            name=f"marker_bushing:{j}", markerNumbers=[origin, m], stiffness=[k] * 3,
-            damping=[d] * 3, offset=first[j].tolist(),
-            visualization=eii.VObjectConnectorCartesianSpringDamper(show=False))))
-        loads.append(mbs.AddLoad(eii.LoadForceVector(name=f"marker_damping:{j}",
-                                                     markerNumber=m, loadVector=[0.0] * 3)))
+    attachments = [(str(j), tibia, point) for j, point in enumerate(np.asarray(tibia_local, float))]
+    springs = add_marker_bushings(mbs, attachments, bushings.marker_stiffness,
+                                  bushings.marker_damping, first=tibia_markers[0])
     assemble_system(mbs, handles)
-    anchors = _Anchors(mbs, springs, loads, time_s, np.asarray(tibia_markers, float), d)
-    anchors(float(time_s[0]))
+    anchors = MarkerAnchors(mbs, springs, time_s, np.asarray(tibia_markers, float))
 
     def pre_step(mbs, t):
         anchors(t)

@@ -41,7 +41,7 @@ from .contacts import knee_contacts
 from .geometry import KneeGeometry, load_knee, rotation_about
 from .menisci import SIDES, joint_bushings, nearest_wedge, wedge_bodies
 from .model import KneeModel, QuadricepsLine
-from ..parts import KneeParts, LigamentSpec, RigidBodySpec
+from ..parts import Parts, LigamentSpec, RigidBodySpec
 from ..units import DENSITY_BONE, DENSITY_MENISCUS
 
 __all__ = ["describe_knee", "lenhart_bundle_report", "body_poses", "ligament_lengths",
@@ -336,7 +336,7 @@ def describe_knee(scenario, geometry: KneeGeometry | None = None) -> KneeModel:
     quadriceps, q_notes = _quadriceps(scenario, geometry, smith)
     notes.extend(q_notes)
 
-    parts = KneeParts(bodies=tuple(bodies.values()), ligaments=tuple(ligaments),
+    parts = Parts(bodies=tuple(bodies.values()), ligaments=tuple(ligaments),
                       bushings=tuple(bushings), contact_pairs=tuple(contacts.pairs))
     notes.extend(_reference_loads(parts, contacts.objects, contacts.tibiofemoral,
                                   contacts.patellofemoral, contacts.meniscal))

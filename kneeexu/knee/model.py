@@ -13,7 +13,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ..parts import KneeParts
+from ..parts import Parts
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,7 @@ class QuadricepsLine:
 class KneeModel:
     name: str
     source: str  # "default" or "lenhart2015"
-    parts: KneeParts
+    parts: Parts
     contacts: MappingProxyType  # contact name (MeshContactPairSpec.contact) -> MeshContact
     quadriceps: tuple[QuadricepsLine, ...] = ()
     # Flexion: the tibia rotates by +angle about this axis (point [mm], unit direction), global.

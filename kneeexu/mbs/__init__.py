@@ -13,14 +13,14 @@ import os
 os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 
 from .handles import (BodyHandle, BushingHandle, ContactHandle, Handles,  # noqa: E402
-                      LigamentHandle, sensor_data)
+                      JointHandle, LigamentHandle, sensor_data)
 from .model import (DEFAULT_GRAVITY, add_standard_sensors, assemble_system, build,  # noqa: E402
                     finalize)
 from .solver import (RunReport, SimulationFailed, run_dynamic, settings_step,  # noqa: E402
                      solver_settings)
 
 __all__ = [
-    "BodyHandle", "BushingHandle", "ContactHandle", "DEFAULT_GRAVITY", "Handles",
+    "BodyHandle", "BushingHandle", "ContactHandle", "DEFAULT_GRAVITY", "Handles", "JointHandle",
     "LigamentHandle", "RunReport", "SimulationFailed", "add_standard_sensors",
     "assemble_system", "build",
     "finalize", "run_dynamic", "sensor_data", "settings_step", "solver_settings",

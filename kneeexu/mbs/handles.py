@@ -80,7 +80,23 @@ class ContactHandle:
     kind = "contact"
 
 
-Handle = BodyHandle | LigamentHandle | BushingHandle | ContactHandle
+@dataclass
+class JointHandle:
+    """A revolute: ``joint`` (the constraint), ``spring`` (torsional spring-damper and torque
+    actuator) between rigid ``markers`` (a, b); ``node`` counts its whole turns."""
+
+    name: str
+    joint: Any
+    spring: Any
+    markers: tuple[Any, Any]
+    node: Any = None
+    sensors: dict[str, Any] = field(default_factory=dict)
+    spec: Any = None
+
+    kind = "joint"
+
+
+Handle = BodyHandle | LigamentHandle | BushingHandle | ContactHandle | JointHandle
 
 
 @dataclass(frozen=True)
@@ -133,6 +149,10 @@ class Handles(Mapping):
     @property
     def contacts(self) -> dict[str, ContactHandle]:
         return self.of_kind("contact")
+
+    @property
+    def joints(self) -> dict[str, JointHandle]:
+        return self.of_kind("joint")
 
     def sensor_numbers(self) -> dict[str, Any]:
         """Every sensor as ``"<part>/<channel>"`` → Exudyn sensor number (or the

@@ -1,4 +1,4 @@
-"""Turn a :class:`kneeexu.parts.KneeParts` into Exudyn items in one call.
+"""Turn a :class:`kneeexu.parts.Parts` into Exudyn items in one call.
 
 Order matters in Exudyn 1.13: every item and sensor is added first, then ``Assemble()``, then
 what needs an assembled system (symbolic ligament laws, global coordinate indices, load
@@ -14,13 +14,14 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..errors import InputError
-from ..parts import KneeParts
+from ..parts import Parts
 from ..units import GRAVITY
 from .bodies import add_body_sensors, add_rigid_body, assign_coordinates
 from .bushings import add_bushing, add_bushing_sensors
 from .contact_batch import BatchedPair, ContactBatch
 from .contact_loads import add_contact_pair, add_contact_sensors, finalize_contact_pair
 from .handles import Handles
+from .joints import add_joint_sensors, add_revolute
 from .ligaments import BACKENDS, add_ligament, add_ligament_sensors, attach_symbolic_law
 
 DEFAULT_GRAVITY = (0.0, GRAVITY, 0.0)  # mm/s²; y is superior
@@ -30,7 +31,7 @@ DEFAULT_GRAVITY = (0.0, GRAVITY, 0.0)  # mm/s²; y is superior
 CONTACT_COUPLINGS = ("loads", "batched", "batched_numerical")
 
 
-def build(mbs, parts: KneeParts, *, contacts: Mapping[str, object] | None = None,
+def build(mbs, parts: Parts, *, contacts: Mapping[str, object] | None = None,
           ligament_backend: str = "symbolic", gravity=DEFAULT_GRAVITY,
           sensors: bool = True, assemble: bool = True,
           contact_coupling: str = "loads") -> Handles:
@@ -67,6 +68,8 @@ def build(mbs, parts: KneeParts, *, contacts: Mapping[str, object] | None = None
                                  ligament_backend))
     for spec in parts.bushings:
         handles.add(add_bushing(mbs, spec, handles[spec.body_a], handles[spec.body_b]))
+    for spec in parts.revolutes:
+        handles.add(add_revolute(mbs, spec, handles[spec.body_a], handles[spec.body_b]))
     if contact_coupling == "loads":
         for spec in parts.contact_pairs:
             handles.add(add_contact_pair(mbs, spec, contacts[spec.contact],
@@ -96,9 +99,10 @@ def assemble_system(mbs, handles: Handles) -> None:
 
 def add_standard_sensors(mbs, handles: Handles) -> None:
     """Body poses and velocities, ligament tension and length, bushing deflection and load,
-    contact loads."""
+    contact loads, joint angles and torques."""
     adders = {"body": add_body_sensors, "ligament": add_ligament_sensors,
-              "bushing": add_bushing_sensors, "contact": add_contact_sensors}
+              "bushing": add_bushing_sensors, "contact": add_contact_sensors,
+              "joint": add_joint_sensors}
     for h in handles.values():
         adders[h.kind](mbs, h)  # a batched pair has no loads, so no load sensors
     for batch in _batches(handles):

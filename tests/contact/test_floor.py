@@ -9,7 +9,7 @@ from exudyn import itemInterface as eii
 from kneeexu.contact.floor import FloorContact
 from kneeexu.mbs import build, run_dynamic, solver_settings
 from kneeexu.mbs.contact_loads import commit_contacts
-from kneeexu.parts import KneeParts, MeshContactPairSpec, RigidBodySpec
+from kneeexu.parts import Parts, MeshContactPairSpec, RigidBodySpec
 from kneeexu.tissues import presliding_friction
 from kneeexu.tissues.hertz_contact import FOOT_GROUND
 
@@ -26,7 +26,7 @@ def _run(push: float, end: float = 0.6):
     depth = (WEIGHT / 4 / FOOT_GROUND.stiffness) ** (1 / FOOT_GROUND.exponent)
     y0 = 20.0 + RADIUS - depth
     inertia = MASS / 12 * np.diag([40.0 ** 2 + 50 ** 2, 100 ** 2 + 50 ** 2, 100 ** 2 + 40 ** 2])
-    parts = KneeParts(bodies=(RigidBodySpec("floor", 0.0, fixed=True),
+    parts = Parts(bodies=(RigidBodySpec("floor", 0.0, fixed=True),
                               RigidBodySpec("block", MASS, inertia=inertia, position=(0, y0, 0))),
                       contact_pairs=(MeshContactPairSpec("ground", "floor", "floor", "block"),))
     sc = exu.SystemContainer()

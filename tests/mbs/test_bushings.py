@@ -9,7 +9,7 @@ from exudyn import itemInterface as eii
 from exudyn.rigidBodyUtilities import RotationMatrixX, RotationMatrixY, RotationMatrixZ
 
 from kneeexu.mbs import assemble_system, build, run_dynamic, solver_settings
-from kneeexu.parts import BushingSpec, KneeParts, RigidBodySpec
+from kneeexu.parts import BushingSpec, Parts, RigidBodySpec
 
 
 def _coupled_stiffness():
@@ -37,7 +37,7 @@ def test_static_deflection_is_inverse_stiffness_times_load(intrinsic):
     joint_pos = np.array([10.0, 9.0, 1.0])
     bushing = BushingSpec.at_global_frame("horn", femur, meniscus, joint_pos, joint_rot,
                                           stiffness=k, damping=d, intrinsic=intrinsic)
-    parts = KneeParts(bodies=(femur, meniscus), bushings=(bushing,))
+    parts = Parts(bodies=(femur, meniscus), bushings=(bushing,))
 
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()

@@ -14,7 +14,7 @@ from kneeexu.mbs import build, run_dynamic, solver_settings
 from kneeexu.mbs.contact_batch import numerical_wrench_jacobians
 from kneeexu.contact import MeshContact, build_sdf, vertex_points
 from kneeexu.errors import InputError
-from kneeexu.parts import BushingSpec, KneeParts, MeshContactPairSpec, RigidBodySpec
+from kneeexu.parts import BushingSpec, Parts, MeshContactPairSpec, RigidBodySpec
 from kneeexu.tissues import hertz_contact
 from kneeexu.units import GRAVITY
 from .sphere_plane import SpherePlaneContact
@@ -40,7 +40,7 @@ def _plate_and_ball(**ball):
     k = np.diag([500.0, 500.0, 500.0, 5e7, 5e7, 5e7])
     mount = BushingSpec.at_global_frame("mount", ground, plate, (0, 0, 0), stiffness=k,
                                         damping=0.01 * k)
-    return KneeParts(bodies=(ground, plate, _ball(x=30.0, **ball)), bushings=(mount,),
+    return Parts(bodies=(ground, plate, _ball(x=30.0, **ball)), bushings=(mount,),
                      contact_pairs=(MeshContactPairSpec("top", "c", "plate", "ball"),))
 
 
@@ -97,7 +97,7 @@ def test_force_and_torque_map_like_exudyns_force_and_torque_loads():
     ground = RigidBodySpec("ground", 0.0, fixed=True)
     body = RigidBodySpec("b", 1e-3, com=(5.0, 1.0, 0.0), inertia=np.diag([1.0, 2.0, 3.0]) * 1e-2,
                          position=(1.0, 2.0, 3.0), angular_velocity=(1.0, 2.0, 0.5))
-    parts = KneeParts(bodies=(ground, body),
+    parts = Parts(bodies=(ground, body),
                       contact_pairs=(MeshContactPairSpec("push", "c", "ground", "b"),))
     force, torque = np.array([1.0, -2.0, 0.5]), np.array([30.0, -10.0, 20.0])
     runs = {c: _run(parts, {"c": ConstantWrench(force, torque)}, c, end=0.2, step=2.5e-4,
@@ -170,7 +170,7 @@ def test_analytic_jacobian_matches_finite_differences_of_the_generalized_force(s
     ball = MeshContact(slab_sdf, pts + BALL_CENTRE, nrm, area, params, mode=mode,
                        foundation_damping=0.5 if mode != "element" else 0.0)
     parts = _plate_and_ball(gap=-0.5)
-    parts = KneeParts(bodies=parts.bodies, bushings=parts.bushings,
+    parts = Parts(bodies=parts.bodies, bushings=parts.bushings,
                       contact_pairs=parts.contact_pairs + (
                           MeshContactPairSpec("floor", "c", "ground", "ball"),
                           MeshContactPairSpec("analytic_floor", "sp", "ground", "ball")))

@@ -10,7 +10,7 @@ from exudyn.rigidBodyUtilities import RotationMatrixX, RotationMatrixY, Rotation
 from kneeexu.mbs import build, run_dynamic, solver_settings
 from kneeexu.mbs.contact_loads import euler_parameter_state
 from kneeexu.errors import InputError
-from kneeexu.parts import BushingSpec, KneeParts, MeshContactPairSpec, RigidBodySpec
+from kneeexu.parts import BushingSpec, Parts, MeshContactPairSpec, RigidBodySpec
 from kneeexu.tissues import hertz_contact
 from kneeexu.units import GRAVITY
 from .sphere_plane import SpherePlaneContact
@@ -46,7 +46,7 @@ def test_euler_parameter_state_matches_exudyn_node_output():
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     rot = RotationMatrixZ(0.7) @ RotationMatrixX(-0.4) @ RotationMatrixY(1.2)
-    parts = KneeParts(bodies=(RigidBodySpec("b", 1e-3, inertia=np.diag([1.0, 2.0, 2.5]),
+    parts = Parts(bodies=(RigidBodySpec("b", 1e-3, inertia=np.diag([1.0, 2.0, 2.5]),
                                             position=(3.0, -2.0, 7.0), rotation=rot,
                                             velocity=(1.0, 2.0, -3.0),
                                             angular_velocity=(4.0, -1.0, 2.5)),))
@@ -69,7 +69,7 @@ def test_euler_parameter_state_matches_exudyn_node_output():
 
 def test_sphere_resting_on_ground_plane_carries_its_weight():
     contact = SpherePlaneContact((0, 0, 0), (0, 1, 0), BALL_CENTRE, RADIUS)
-    parts = KneeParts(bodies=(RigidBodySpec("ground", 0.0, fixed=True), _ball()),
+    parts = Parts(bodies=(RigidBodySpec("ground", 0.0, fixed=True), _ball()),
                       contact_pairs=(MeshContactPairSpec("floor", "sphere", "ground", "ball"),))
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
@@ -101,7 +101,7 @@ def _plate_and_ball():
     k = np.diag([500.0, 500.0, 500.0, 5e7, 5e7, 5e7])
     mount = BushingSpec.at_global_frame("mount", ground, plate, (0, 0, 0), stiffness=k,
                                         damping=0.01 * k)
-    parts = KneeParts(bodies=(ground, plate, _ball(x=30.0)), bushings=(mount,),
+    parts = Parts(bodies=(ground, plate, _ball(x=30.0)), bushings=(mount,),
                       contact_pairs=(MeshContactPairSpec("top", "sphere", "plate", "ball"),))
     return parts, LoggingContact((0, 0, 0), (0, 1, 0), BALL_CENTRE, RADIUS)
 
@@ -169,7 +169,7 @@ def test_loads_depend_on_both_bodies_coordinates(monkeypatch):
 
 
 def test_missing_contact_object_is_an_input_error():
-    parts = KneeParts(bodies=(RigidBodySpec("ground", 0.0, fixed=True), _ball()),
+    parts = Parts(bodies=(RigidBodySpec("ground", 0.0, fixed=True), _ball()),
                       contact_pairs=(MeshContactPairSpec("floor", "sphere", "ground", "ball"),))
     sc = exu.SystemContainer()
     with pytest.raises(InputError, match="sphere"):
@@ -190,7 +190,7 @@ def test_real_mesh_contact_kernel_through_the_builder():
     pts, nrm, area, _ = vertex_points(sphere)
     contact = MeshContact(sdf, pts + BALL_CENTRE, nrm, area, hertz_contact.CARTILAGE,
                           mode="patch")
-    parts = KneeParts(bodies=(RigidBodySpec("ground", 0.0, fixed=True), _ball(gap=0.05)),
+    parts = Parts(bodies=(RigidBodySpec("ground", 0.0, fixed=True), _ball(gap=0.05)),
                       contact_pairs=(MeshContactPairSpec("floor", "mesh", "ground", "ball"),))
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()

@@ -10,7 +10,7 @@ from exudyn import itemInterface as eii
 from kneeexu.mbs import assemble_system, build, run_dynamic, solver_settings
 from kneeexu.mbs.drivers import add_driver_sensors, add_flexion_driver, joint_frame
 from kneeexu.kinematics.grood_suntay import JointFrames, jcs_rotation
-from kneeexu.parts import KneeParts, RigidBodySpec
+from kneeexu.parts import Parts, RigidBodySpec
 
 MASS = 0.5e-3  # t
 AXIS_POINT = np.array([0.0, 21.0, 0.0])
@@ -21,7 +21,7 @@ INERTIA = np.diag([2.0, 0.5, 2.2])  # t·mm²
 
 
 def _system(angle, load=None, torque=None, rotation=np.eye(3), inertia=INERTIA):
-    parts = KneeParts(bodies=(RigidBodySpec("femur", 0.0, fixed=True),
+    parts = Parts(bodies=(RigidBodySpec("femur", 0.0, fixed=True),
                               RigidBodySpec("tibia", MASS, inertia=inertia,
                                             position=tuple(TIBIA_POS), rotation=rotation)))
     sc = exu.SystemContainer()

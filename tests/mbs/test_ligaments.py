@@ -9,7 +9,7 @@ from exudyn import itemInterface as eii
 
 from kneeexu.mbs import build, run_dynamic, solver_settings
 from kneeexu.mbs.ligaments import python_law
-from kneeexu.parts import KneeParts, LigamentSpec, RigidBodySpec
+from kneeexu.parts import Parts, LigamentSpec, RigidBodySpec
 from kneeexu.tissues import blankevoort1991
 from kneeexu.units import GRAVITY
 
@@ -26,7 +26,7 @@ def _hanging(mass, stiffness, l0, start_strain, backend, *, com_below=20.0):
     point, its COM ``com_below`` [mm] straight below; released at ``start_strain``."""
     inertia = np.diag([2.0, 1.0, 2.0]) * mass * 100.0
     anchor_y = 200.0
-    parts = KneeParts(
+    parts = Parts(
         bodies=(RigidBodySpec("femur", 0.0, fixed=True, position=(0.0, anchor_y, 0.0)),
                 RigidBodySpec("tibia", mass, com=(0.0, -com_below, 0.0), inertia=inertia,
                               position=(0.0, anchor_y - l0 * (1 + start_strain), 0.0))),
@@ -102,7 +102,7 @@ def _two_bundle_drop(backend):
     """A body dropped from slack onto two bundles at different anchors: it goes slack → toe →
     linear, lengthens and shortens, and rotates; every branch of the law is used."""
     mass = 10e-3
-    parts = KneeParts(
+    parts = Parts(
         bodies=(RigidBodySpec("femur", 0.0, fixed=True, position=(0.0, 100.0, 0.0)),
                 RigidBodySpec("tibia", mass, com=(5.0, -30.0, 2.0),
                               inertia=np.diag([3.0, 1.0, 2.5]) * mass * 200.0,
@@ -133,7 +133,7 @@ def test_symbolic_and_python_backends_give_the_same_trajectory():
 def test_ligament_longer_than_any_reachable_length_carries_no_force(backend):
     # The body falls 0.2 s from 30 mm below the anchor: at most 30 + g·t²/2 ≈ 226 mm away.
     mass = 1e-3
-    parts = KneeParts(
+    parts = Parts(
         bodies=(RigidBodySpec("femur", 0.0, fixed=True, position=(0.0, 0.0, 0.0)),
                 RigidBodySpec("tibia", mass, inertia=np.eye(3) * 0.05,
                               position=(0.0, -30.0, 0.0), velocity=(10.0, 0.0, 0.0))),
@@ -170,7 +170,7 @@ def test_symbolic_law_evaluates_like_the_reference_law():
 
 def test_unknown_backend_is_an_input_error():
     from kneeexu.errors import InputError
-    parts = KneeParts(bodies=(RigidBodySpec("a", 0.0, fixed=True),
+    parts = Parts(bodies=(RigidBodySpec("a", 0.0, fixed=True),
                               RigidBodySpec("b", 1e-3, inertia=np.eye(3))),)
     sc, mbs = _system()
     with pytest.raises(InputError, match="backend"):

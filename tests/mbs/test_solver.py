@@ -9,7 +9,7 @@ import pytest
 from kneeexu.mbs import (SimulationFailed, build, run_dynamic, settings_step,
                            solver_settings)
 from kneeexu.errors import InputError, KneeexuError
-from kneeexu.parts import KneeParts, LigamentSpec, MeshContactPairSpec, RigidBodySpec
+from kneeexu.parts import Parts, LigamentSpec, MeshContactPairSpec, RigidBodySpec
 from .sphere_plane import SpherePlaneContact
 
 
@@ -52,7 +52,7 @@ def test_bad_solver_settings_are_input_errors(kwargs):
 
 def _stiff_drop():
     """1 kg thrown down at 0.5 m/s onto a just-taut 10⁷ N bundle: a violent, stiff impact."""
-    parts = KneeParts(
+    parts = Parts(
         bodies=(RigidBodySpec("femur", 0.0, fixed=True, position=(0.0, 100.0, 0.0)),
                 RigidBodySpec("tibia", 1e-3, inertia=np.eye(3) * 0.1, position=(0.0, 50.0, 0.0),
                               velocity=(0.0, -500.0, 0.0))),
@@ -108,7 +108,7 @@ class BrittleContact(SpherePlaneContact):
 
 
 def test_non_finite_contact_force_is_named_after_all_retries():
-    parts = KneeParts(
+    parts = Parts(
         bodies=(RigidBodySpec("ground", 0.0, fixed=True),
                 RigidBodySpec("ball", 1e-3, inertia=np.eye(3) * 0.04, position=(0.0, 12.0, 0.0))),
         contact_pairs=(MeshContactPairSpec("floor", "brittle", "ground", "ball"),))
@@ -133,7 +133,7 @@ def test_non_finite_contact_force_is_named_after_all_retries():
 def test_run_dynamic_assembles_and_finalizes_a_modified_system():
     """Items added after build(): run_dynamic must re-run Assemble *and* finalize, otherwise
     the symbolic law would be missing or the load dependencies dropped."""
-    parts = KneeParts(
+    parts = Parts(
         bodies=(RigidBodySpec("femur", 0.0, fixed=True, position=(0.0, 100.0, 0.0)),
                 RigidBodySpec("tibia", 1e-3, inertia=np.eye(3) * 0.1, position=(0.0, 49.0, 0.0))),
         ligaments=(LigamentSpec("acl", "femur", (0, 0, 0), "tibia", (0, 0, 0),
@@ -160,7 +160,7 @@ class FaultyContact(SpherePlaneContact):
 
 
 def test_python_error_in_a_user_function_is_not_retried():
-    parts = KneeParts(
+    parts = Parts(
         bodies=(RigidBodySpec("ground", 0.0, fixed=True),
                 RigidBodySpec("ball", 1e-3, inertia=np.eye(3) * 0.04, position=(0.0, 10.5, 0.0))),
         contact_pairs=(MeshContactPairSpec("floor", "faulty", "ground", "ball"),))
