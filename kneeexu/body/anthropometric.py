@@ -112,9 +112,8 @@ def describe_anthropometric(body, name: str = "anthropometric") -> BodyModel:
     y_omph = y_hip + L["lower_trunk"]
     y_xyph = y_omph + L["middle_trunk"]
     y_supr = y_xyph + L["upper_trunk"]
-    lm: dict[str, np.ndarray] = {"VERT": np.array([0.0, H, 0.0]), "SUPR": np.array([0, y_supr, 0.0]),
-                                 "XYPH": np.array([0, y_xyph, 0.0]), "OMPH": np.array([0, y_omph, 0.0]),
-                                 "MHIP": np.array([0, y_hip, 0.0])}
+    lm: dict[str, np.ndarray] = {k: np.array([0.0, y, 0.0]) for k, y in (
+        ("VERT", H), ("SUPR", y_supr), ("XYPH", y_xyph), ("OMPH", y_omph), ("MHIP", y_hip))}
     L_foot = L["foot"]
     for side, sgn in SIDES.items():
         zh, zs = sgn * P.hip_spacing * H / 2, sgn * P.shoulder_spacing * H / 2
@@ -145,13 +144,10 @@ def describe_anthropometric(body, name: str = "anthropometric") -> BodyModel:
     }
     for side in SIDES:
         s = f"_{side}"
-        reg.update({
-            "upper_arm" + s: ("upper_arm", "SJC" + s, along("SJC" + s, "EJC" + s, rows["upper_arm"].com)),
-            "forearm" + s: ("forearm", "EJC" + s, along("EJC" + s, "WJC" + s, rows["forearm"].com)),
-            "hand" + s: ("hand", "WJC" + s, along("WJC" + s, "MET3" + s, rows["hand"].com)),
-            "thigh" + s: ("thigh", "HJC" + s, along("HJC" + s, "KJC" + s, rows["thigh"].com)),
-            "shank" + s: ("shank", "KJC" + s, along("KJC" + s, "AJC" + s, rows["shank"].com)),
-        })
+        for seg, a, b in (("upper_arm", "SJC", "EJC"), ("forearm", "EJC", "WJC"),
+                          ("hand", "WJC", "MET3"), ("thigh", "HJC", "KJC"),
+                          ("shank", "KJC", "AJC")):
+            reg[seg + s] = (seg, a + s, along(a + s, b + s, rows[seg].com))
 
     parts: dict[str, dict] = {}   # name -> origin, com (global), ellipsoid, regression
     for seg, (row_name, origin, com) in reg.items():
@@ -214,12 +210,11 @@ def describe_anthropometric(body, name: str = "anthropometric") -> BodyModel:
             ellipsoid=Ellipsoid((5.0, 5.0, 5.0)))
 
     joints, bushings, sites = _joints(body, lm, L_foot, segments)
+    extra = sum(s.mass for n, s in segments.items() if n.startswith(("talus", "skin")))
     notes = (f"anthropometric body: {body.sex}, {H:.1f} mm, {M * 1e3:.2f} kg; {cite}; "
              f"mean density {rho * 1e12:.0f} kg/m³ over {len(parts)} ellipsoids "
              f"({volume * 1e-6:.2f} L)",
-             f"rule: {body.density_rule}; talus and skin bodies carry "
-             f"{sum(s.mass for n, s in segments.items() if n.startswith(('talus', 'skin'))) * 1e3:.4f} kg"
-             " more")
+             f"rule: {body.density_rule}; talus and skin bodies carry {extra * 1e3:.4f} kg more")
     return BodyModel(name=name, root="pelvis", segments=segments, joints=joints,
                      bushings=bushings, sites=sites, landmarks={k: tuple(v) for k, v in lm.items()},
                      notes=notes)
@@ -271,8 +266,9 @@ def _joints(body, lm, L_foot, segments):
             at = np.array([x_heel + frac * L_foot, SKIN_RADIUS, lm["HEEL" + s][2]])
             nm = f"skin_{part}{s}"
             r = max(SKIN_RADIUS, 0.5 * width * body.height)
+            ball = np.eye(3) * 0.4 * skin.mass * SKIN_RADIUS ** 2   # a sphere of skin.mass
             segments[nm] = Segment(name=nm, origin=tuple(at), mass=skin.mass, com=(0.0, 0.0, 0.0),
-                                   inertia=tuple(map(tuple, np.eye(3) * 0.4 * skin.mass * SKIN_RADIUS ** 2)),
+                                   inertia=tuple(map(tuple, ball)),
                                    ellipsoid=Ellipsoid((SKIN_RADIUS, SKIN_RADIUS, r)))
             bushings.append(Bushing(nm + "_bushing", foot_part + s, nm, tuple(at), skin.stiffness,
                                     skin.damping,

@@ -28,7 +28,7 @@ def marker_set(model: BodyModel) -> list[Localizer]:
     def put(segment, name, at):
         placed.setdefault(segment, {})[name] = np.asarray(at, float) - np.asarray(seg[segment].origin)
 
-    mh, omph, xyph, supr = lm["MHIP"], lm["OMPH"], lm["XYPH"], lm["SUPR"]
+    mh, xyph, supr = lm["MHIP"], lm["XYPH"], lm["SUPR"]
     put("upper_torso", "C7", supr + H * np.array([-0.075, 0.050, 0.0]))
     put("upper_torso", "CLAV", supr + H * np.array([0.030, 0.0, 0.0]))
     put("upper_torso", "STRN", xyph + H * np.array([0.065, 0.0, 0.0]))
@@ -45,9 +45,9 @@ def marker_set(model: BodyModel) -> list[Localizer]:
         put("shank" + s, p + "MED", ajc + H * np.array([0.0, 0.006, -0.024 * z]))
         heel, mtp, tip = lm["HEEL" + s], lm["MTP" + s], lm["TTIP" + s]
         put("rear_foot" + s, p + "HEE", heel + H * np.array([-0.006, 0.022, 0.0]))
-        put("rear_foot" + s, p + "TOE", np.array([mtp[0], 0.0, mtp[2]]) + H * np.array([0.0, 0.024, 0.004 * z]))
-        put("rear_foot" + s, p + "MT5", np.array([mtp[0] - 0.012 * H, 0.0, mtp[2]])
-            + H * np.array([0.0, 0.012, 0.030 * z]))
+        sole_mtp = np.array([mtp[0], 0.0, mtp[2]])
+        put("rear_foot" + s, p + "TOE", sole_mtp + H * np.array([0.0, 0.024, 0.004 * z]))
+        put("rear_foot" + s, p + "MT5", sole_mtp + H * np.array([-0.012, 0.012, 0.030 * z]))
         put("toes" + s, p + "TTP", tip + H * np.array([-0.008, 0.014, 0.0]))
         vert = lm["VERT"]
         put("head_neck", p + "FHD", vert + H * np.array([0.055, -0.045, 0.035 * z]))

@@ -64,6 +64,10 @@ def joint_angles(model: BodyModel, phase) -> dict:
     for side, shift in (("r", 0.0), ("l", 0.5)):
         p = phase - shift
         hip, knee, ankle = (np.radians(curve(k, p)) for k in ("hip", "knee", "ankle"))
+        # Foot flat from loading response to heel rise: the ankle takes the angle that keeps
+        # the foot level (dorsiflexion = knee flexion − hip flexion, 7–11° here, Perry's 5–10°).
+        w = _foot_flat_window(p)
+        ankle = (1.0 - w) * ankle + w * (knee - hip)
         out[f"hip_{side}_flexion"] = hip
         knee_joint = joints[f"knee_{side}"]
         # A positive turn about +z swings the distal end forward: knee flexion is negative.
@@ -79,6 +83,16 @@ def joint_angles(model: BodyModel, phase) -> dict:
 
 
 STANCE = 0.62   # fraction of the cycle a foot is on the floor (toe-off at 62 %)
+FOOT_FLAT = (0.14, 0.38, 0.10)   # foot flat from/to (fractions of the cycle), blend width
+
+
+def _foot_flat_window(phase) -> np.ndarray:
+    """1 while the foot is flat, 0 outside, cosine blends of FOOT_FLAT's width at each end."""
+    a, b, width = FOOT_FLAT
+    p = np.mod(phase, 1.0)
+    up = np.clip((p - (a - width)) / width, 0.0, 1.0)
+    down = np.clip((b + width - p) / width, 0.0, 1.0)
+    return 0.5 - 0.5 * np.cos(np.pi * np.minimum(up, down))
 
 
 def _floor_points(model: BodyModel):
@@ -93,7 +107,7 @@ def _floor_points(model: BodyModel):
 
 
 def normative_walk(model: BodyModel, *, cycle_time: float = 1.1, cycles: float = 2.0,
-                   rate: float = 1000.0) -> Walk:
+                   rate: float = 1000.0, sink: float = 3.0) -> Walk:
     """``cycles`` gait cycles sampled at ``rate`` [Hz], starting at right heel strike.
 
     The pelvis height puts the lowest skin point of the foot (or feet) in stance on the floor in
@@ -116,7 +130,7 @@ def normative_walk(model: BodyModel, *, cycle_time: float = 1.1, cycles: float =
     nxt = pts[np.minimum(np.arange(n) + 1, n - 1), low]
     dx = np.concatenate([[0.0], -(nxt - support)[:-1, 0]])
     x = np.cumsum(dx)
-    pelvis = np.column_stack([x, -support[:, 1], np.zeros(n)])
+    pelvis = np.column_stack([x, -support[:, 1] - sink, np.zeros(n)])
     per_cycle = int(round(cycle_time * rate))
     stride = float(x[min(per_cycle, n - 1)] - x[0]) if n > per_cycle else float("nan")
     return Walk(time, angles, eye, pelvis, stride, stride / cycle_time)

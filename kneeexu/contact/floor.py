@@ -22,6 +22,7 @@ from ..errors import InputError
 from ..tissues import hertz_contact, presliding_friction
 from ..tissues.hertz_contact import HertzParams
 from ..tissues.presliding_friction import PreslidingFriction
+from .floor_kernel import floor_loads
 
 _UP = np.array([0.0, 1.0, 0.0])
 
@@ -55,6 +56,8 @@ class FloorContact:
                              "n contact laws", got=(self.centres.shape, len(laws)))
         self.groups = [(law, np.array([i for i in range(n) if laws[i] == law]))
                        for law in dict.fromkeys(laws)]
+        self._laws = np.array([[law.stiffness, law.exponent, law.damping_max, law.damping_depth]
+                               for law in laws], dtype=float)
         self.friction = friction
         self.height = float(height)
         self.anchors = np.full((n, 3), np.nan)   # NaN: not in contact at the last commit
@@ -69,6 +72,26 @@ class FloorContact:
         return points, depth, point_vel
 
     def evaluate(self, pose_a, pose_b, vel_a, vel_b, want_jacobian=False) -> FloorResult:
+        """The loads for one state (compiled, :mod:`.floor_kernel`)."""
+        (p, r), (v, w) = pose_b, vel_b
+        n = len(self.centres)
+        normal, fric, depth = np.empty(n), np.empty((n, 3)), np.empty(n)
+        fp = self.friction
+        f, tq = floor_loads(np.asarray(p, float), np.ascontiguousarray(r, dtype=float),
+                            np.asarray(v, float), np.asarray(w, float), self.centres,
+                            self.radii, self._laws, self.anchors, self.height, fp.static,
+                            fp.dynamic, fp.stiction_velocity, fp.friction_velocity,
+                            fp.presliding, fp.damping_time, normal, fric, depth)
+        # On the floor: the opposite loads, the torque moved to the floor's reference point
+        # (Σ x × F = τ_b + p_b × F).
+        d = np.asarray(p, float) - np.asarray(pose_a[0], float)
+        tq_a = -(tq + np.array([d[1] * f[2] - d[2] * f[1], d[2] * f[0] - d[0] * f[2],
+                                d[0] * f[1] - d[1] * f[0]]))
+        return FloorResult(-f, tq_a, f, tq, depth, normal, fric)
+
+    def evaluate_reference(self, pose_a, pose_b, vel_a, vel_b) -> FloorResult:
+        """The same loads from the tissue-law modules in numpy (what the kernel is tested
+        against)."""
         points, depth, pv = self._kinematics(pose_b, vel_b)
         normal = np.zeros(len(points))
         for law, idx in self.groups:

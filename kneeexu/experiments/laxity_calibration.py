@@ -26,11 +26,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.signal import butter, filtfilt
 
 from ..calibration import SimulationPeaks, calibrate
 from ..io.trc import read_trc
 from ..knee.model import KneeModel
+from ..io.markers import low_pass
 from ..virtual_lab.gaps import bridge_gaps
 from ..virtual_lab.lab import record
 from ..virtual_lab.localizer import misplaced
@@ -106,22 +106,6 @@ class PreparedMarkers:
     tibia_local: np.ndarray
     equilibrium: dict
     gaps: list
-
-
-def low_pass(positions, rate: float, cutoff: float, order: int = 4) -> np.ndarray:
-    """Zero-lag Butterworth low-pass [Hz] of marker positions (N, M, 3) along time, run by run
-    over the finite stretches of each marker (gaps stay NaN; a stretch too short to pad is left
-    as it is)."""
-    b, a = butter(order // 2, cutoff / (0.5 * rate))  # filtfilt doubles the order
-    out = np.array(positions, dtype=float)
-    pad = 3 * max(len(a), len(b))
-    for j in range(out.shape[1]):
-        finite = np.all(np.isfinite(out[:, j]), axis=1)
-        edges = np.flatnonzero(np.diff(np.r_[0, finite.astype(int), 0]))
-        for start, stop in zip(edges[::2], edges[1::2]):
-            if stop - start > pad:
-                out[start:stop, j] = filtfilt(b, a, out[start:stop, j], axis=0)
-    return out
 
 
 def prepare_markers(knee: KneeModel, path: Path, cfg) -> PreparedMarkers:

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.signal import butter, filtfilt
 
 def mm_per_unit(units: str, *, file=None, key: str = "Units") -> float:
     """Scale from a file's length ``units`` (case-insensitive, any length unit of
@@ -71,3 +72,19 @@ class MarkerData:
             return self.positions[:, self._index[name], :]
         except KeyError:
             raise KeyError(f"no marker named '{name}'; available: {', '.join(self.names)}") from None
+
+
+def low_pass(positions, rate: float, cutoff: float, order: int = 4) -> np.ndarray:
+    """Zero-lag Butterworth low-pass [Hz] of marker positions (N, M, 3) along time, run by run
+    over the finite stretches of each marker (gaps stay NaN; a stretch too short to pad is left
+    as it is)."""
+    b, a = butter(order // 2, cutoff / (0.5 * rate))  # filtfilt doubles the order
+    out = np.array(positions, dtype=float)
+    pad = 3 * max(len(a), len(b))
+    for j in range(out.shape[1]):
+        finite = np.all(np.isfinite(out[:, j]), axis=1)
+        edges = np.flatnonzero(np.diff(np.r_[0, finite.astype(int), 0]))
+        for start, stop in zip(edges[::2], edges[1::2]):
+            if stop - start > pad:
+                out[start:stop, j] = filtfilt(b, a, out[start:stop, j], axis=0)
+    return out

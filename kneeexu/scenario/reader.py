@@ -3,7 +3,8 @@
 A scenario is YAML read with ``yaml.safe_load``. ``extends: other.yaml`` (relative to the file)
 makes a variant: the variant holds only what changes; mappings merge key by key, anything else
 (numbers, strings, lists) replaces; a key set to ``null`` in a variant removes it (back to the
-default); a tagged block whose ``name:``/``kind:`` changes is replaced whole. The merged mapping is validated into frozen dataclasses (:mod:`.schema`, by the rules in :mod:`.validate`).
+default); a tagged block whose ``name:``/``kind:`` changes is replaced whole. The merged mapping
+is validated into frozen dataclasses (:mod:`.schema`, by the rules in :mod:`.validate`).
 """
 
 from __future__ import annotations

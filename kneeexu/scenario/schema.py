@@ -11,6 +11,7 @@ from types import MappingProxyType
 from typing import Literal, Optional
 
 from .body_schema import Body
+from .gait_schema import GaitIK
 from .validate import LawChoice
 
 
@@ -307,7 +308,8 @@ class Experiment(LawChoice):
     @classmethod
     def registry(cls):
         return {"contact_check": ContactCheck, "passive_flexion": PassiveFlexion,
-                "laxity_calibration": LaxityCalibration, "dynamic_mri": DynamicMri}
+                "laxity_calibration": LaxityCalibration, "dynamic_mri": DynamicMri,
+                "gait_ik": GaitIK}
 
 
 @dataclass(frozen=True)

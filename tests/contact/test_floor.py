@@ -5,6 +5,7 @@ import exudyn as exu
 import numpy as np
 import pytest
 from exudyn import itemInterface as eii
+from scipy.spatial.transform import Rotation
 
 from kneeexu.contact.floor import FloorContact
 from kneeexu.mbs import build, run_dynamic, solver_settings
@@ -82,3 +83,17 @@ def test_the_block_slides_above_it_with_the_dynamic_coefficient():
     friction = -_force(data, t)[0]
     normal = _force(data, t)[1]
     assert friction / normal == pytest.approx(0.7, rel=0.01)
+
+
+def test_the_compiled_loads_are_the_tissue_laws():
+    rng = np.random.default_rng(4)
+    contact = FloorContact(CORNERS, RADIUS, FOOT_GROUND)
+    contact.anchors[:2] = [[-40.0, 0.0, -20.0], [55.0, 0.0, 30.0]]
+    for _ in range(50):
+        r = Rotation.from_rotvec(rng.normal(scale=0.05, size=3)).as_matrix()
+        pose = (np.array([rng.normal(), 29.0 + rng.normal(), rng.normal()]), r)
+        vel = (rng.normal(scale=300.0, size=3), rng.normal(scale=2.0, size=3))
+        a = contact.evaluate((np.zeros(3), np.eye(3)), pose, None, vel)
+        b = contact.evaluate_reference((np.zeros(3), np.eye(3)), pose, None, vel)
+        for key in ("force_b", "torque_b", "normal", "friction"):
+            np.testing.assert_allclose(getattr(a, key), getattr(b, key), rtol=1e-10, atol=1e-9)

@@ -1,0 +1,73 @@
+"""Compiled floor contact: the loads of :class:`kneeexu.contact.floor.FloorContact` for one
+body state, in one numba call (the Python/numpy form of the same law is the reference it is
+tested against). Exudyn calls it for every Newton iteration and every column of the numerical
+load Jacobian, so per-call overhead matters: about 200 µs in numpy, a few µs here.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .kernel import _hertz
+
+# Per-sphere law columns: stiffness, exponent, damping_max, damping_depth.
+LAW_COLUMNS = 4
+
+
+@njit(cache=True, fastmath=False)
+def floor_loads(p, r, v, w, centres, radii, laws, anchors, height, mu_s, mu_d, v_s, v_f,
+                presliding, tau, out_normal, out_friction, out_depth):
+    """Force and torque [N, N·mm] on the body (about its reference point ``p``), global; fills
+    the per-sphere normal force [N], friction force (n, 3) [N] and penetration [mm].
+    ``anchors`` (n, 3): NaN where a sphere had no anchor at the last commit (the contact point
+    itself is then the anchor)."""
+    f = np.zeros(3)
+    tq = np.zeros(3)
+    for i in range(centres.shape[0]):
+        c0 = p[0] + r[0, 0] * centres[i, 0] + r[0, 1] * centres[i, 1] + r[0, 2] * centres[i, 2]
+        c1 = p[1] + r[1, 0] * centres[i, 0] + r[1, 1] * centres[i, 1] + r[1, 2] * centres[i, 2]
+        c2 = p[2] + r[2, 0] * centres[i, 0] + r[2, 1] * centres[i, 1] + r[2, 2] * centres[i, 2]
+        q1 = c1 - radii[i]                     # the sphere's lowest point (floor normal +y)
+        depth = height - q1
+        out_depth[i] = depth
+        out_normal[i] = 0.0
+        out_friction[i, 0] = 0.0
+        out_friction[i, 1] = 0.0
+        out_friction[i, 2] = 0.0
+        if depth <= 0.0:
+            continue
+        a0, a1, a2 = c0 - p[0], q1 - p[1], c2 - p[2]
+        pv0 = v[0] + w[1] * a2 - w[2] * a1
+        pv1 = v[1] + w[2] * a0 - w[0] * a2
+        pv2 = v[2] + w[0] * a1 - w[1] * a0
+        fn, _, _ = _hertz(depth, -pv1, laws[i, 0], laws[i, 1], laws[i, 2], laws[i, 3], False)
+        if fn <= 0.0:
+            continue
+        # Presliding friction (kneeexu.tissues.presliding_friction): s = slip + τ·v_t.
+        ax = anchors[i, 0]
+        az = anchors[i, 2]
+        if math.isnan(ax):
+            ax, az = c0, c2
+        s0 = (c0 - ax) + tau * pv0
+        s2 = (c2 - az) + tau * pv2
+        rr = math.sqrt(s0 * s0 + s2 * s2) / presliding
+        gain = math.tanh(rr) / rr if rr > 1e-8 else 1.0 - rr * rr / 3.0
+        speed = math.sqrt(pv0 * pv0 + pv2 * pv2)
+        u = (speed - v_s) / (v_f - v_s)
+        u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
+        mu = mu_s + (mu_d - mu_s) * u * u * (3.0 - 2.0 * u)
+        k = -mu * fn * gain / presliding
+        ft0, ft2 = k * s0, k * s2
+        out_normal[i] = fn
+        out_friction[i, 0] = ft0
+        out_friction[i, 2] = ft2
+        f[0] += ft0
+        f[1] += fn
+        f[2] += ft2
+        tq[0] += a1 * ft2 - a2 * fn
+        tq[1] += a2 * ft0 - a0 * ft2
+        tq[2] += a0 * fn - a1 * ft0
+    return f, tq

@@ -1,0 +1,181 @@
+"""Marker-driven inverse kinematics through bushings (the source's method): each measured
+marker pulls its model marker through a 10 N/mm, 1 N·s/mm bushing whose damper acts on the
+velocity relative to the marker (:mod:`kneeexu.mbs.marker_bushings`); the body is the full
+dynamic model (segments, the source's joint springs, foot skin and floor contact, gravity), so
+the pose it settles into trades marker fit for dynamics as the source's did.
+
+The run starts from the least-squares pose of the first frame (forward kinematics fitted to the
+markers, with a weak pull of every joint coordinate towards the build pose for the ones the
+markers cannot see) moving at the velocity of the first two fitted frames, so that no marker
+starts kilonewtons away from its target. Records every joint coordinate, the pelvis path (the
+stabiliser's path in forward dynamics) and each marker's residual.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+
+import exudyn as exu
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
+
+from ..body.kinematics import coordinates, point_positions, segment_poses
+from ..body.parts import body_parts, posed
+from ..mbs import (DEFAULT_GRAVITY, SimulationFailed, assemble_system, build, run_dynamic,
+                   solver_settings)
+from ..mbs.contact_loads import commit_contacts
+from ..mbs.marker_bushings import MarkerAnchors, add_marker_bushings
+from ..virtual_lab.rigid_fit import fit_rigid
+from .gait_markers import Pairing, Targets
+
+# Weak prior [mm of marker error per rad] pulling unobserved coordinates to the build pose.
+PRIOR = 2.0
+
+
+@dataclass
+class PoseFit:
+    """A least-squares pose: coordinates [rad], pelvis rotation and position [mm], marker RMS."""
+
+    angles: dict
+    rotation: np.ndarray
+    position: np.ndarray
+    rms: float
+
+
+def fit_pose(model, pairing: Pairing, observed, guess: PoseFit | None = None) -> PoseFit:
+    """The body pose whose model markers best meet ``observed`` (M, 3) [mm, NaN = unseen]."""
+    names = [n for n, _ in coordinates(model)]
+    seen = np.all(np.isfinite(observed), axis=1)
+    segs = [m.segment for m in pairing.model]
+    pts = [np.asarray(m.point) for m in pairing.model]
+    if guess is None:
+        pelvis = [j for j, s in enumerate(segs) if s == model.root and seen[j]]
+        if len(pelvis) < 3:
+            raise ValueError("the first frame shows fewer than 3 pelvis markers")
+        r, t, _ = fit_rigid(np.array([pts[j] for j in pelvis]), observed[pelvis])
+        x0 = np.concatenate([Rotation.from_matrix(r).as_rotvec(), t, np.zeros(len(names))])
+    else:
+        x0 = np.concatenate([Rotation.from_matrix(guess.rotation).as_rotvec(), guess.position,
+                             [guess.angles[n] for n in names]])
+
+    def unpack(x):
+        r = Rotation.from_rotvec(x[:3]).as_matrix()[None]
+        return r, x[3:6][None], {n: x[6 + k:7 + k] for k, n in enumerate(names)}
+
+    def residual(x):
+        r, t, q = unpack(x)
+        poses = segment_poses(model, q, r, t)
+        model_pts = np.array([point_positions(poses, s, p)[0] for s, p in zip(segs, pts)])
+        return np.concatenate([(model_pts - observed)[seen].ravel(), PRIOR * x[6:]])
+
+    sol = least_squares(residual, x0, method="lm", x_scale="jac", max_nfev=400 * len(x0))
+    r, t, q = unpack(sol.x)
+    err = sol.fun[:3 * int(seen.sum())].reshape(-1, 3)
+    return PoseFit({k: float(v[0]) for k, v in q.items()}, r[0], t[0],
+                   float(np.sqrt(np.mean(np.sum(err ** 2, axis=1)))))
+
+
+def _velocities(model, a: PoseFit, b: PoseFit, dt: float) -> tuple[dict, dict]:
+    pa = segment_poses(model, {k: np.array([v]) for k, v in a.angles.items()}, a.rotation[None],
+                       a.position[None])
+    pb = segment_poses(model, {k: np.array([v]) for k, v in b.angles.items()}, b.rotation[None],
+                       b.position[None])
+    poses = {k: (r[0], t[0]) for k, (r, t) in pa.items()}
+    vel = {}
+    for k in pa:
+        (ra, ta), (rb, tb) = pa[k], pb[k]
+        w = Rotation.from_matrix(rb[0] @ ra[0].T).as_rotvec() / dt
+        vel[k] = (tuple((tb[0] - ta[0]) / dt), tuple(w))
+    return poses, vel
+
+
+@dataclass
+class IKResult:
+    """time (K,) [s] at the record rate; coordinates name → (K,) [rad]; pelvis rotation
+    (K, 3, 3) and position (K, 3) [mm] (the stabiliser's path); residuals (K, M) [mm] (NaN
+    where the marker was off); the first frame's pose fit; the solver report or failure."""
+
+    time: np.ndarray
+    coordinates: dict
+    pelvis_rotation: np.ndarray
+    pelvis_position: np.ndarray
+    marker_names: list[str]
+    residuals: np.ndarray
+    start_fit: PoseFit
+    completed: bool
+    message: str
+    wall: float
+    steps: int = 0
+    newton_iterations: int = 0
+    notes: list[str] = field(default_factory=list)
+    sensor_data: dict = field(default_factory=dict, repr=False)
+
+
+def run(model, pairing: Pairing, targets: Targets, cfg, *, progress=print) -> IKResult:
+    """Drive ``model`` with ``targets`` (markers in ``pairing`` order) from its first frame to
+    its last at step ``cfg.step``; a failed run returns what it computed (completed False)."""
+    t, pos = targets.time, targets.positions
+    first = fit_pose(model, pairing, pos[0])
+    second = fit_pose(model, pairing, pos[1], guess=first)
+    poses, vel = _velocities(model, first, second, float(t[1] - t[0]))
+    progress(f"start pose: marker RMS {first.rms:.1f} mm (least squares, frame 0)")
+
+    bp = body_parts(model, floor=cfg.floor)
+    parts = posed(bp.parts, poses, vel)
+    mbs = exu.SystemContainer().AddSystem()
+    gravity = DEFAULT_GRAVITY if cfg.gravity else (0.0, 0.0, 0.0)
+    handles = build(mbs, parts, contacts=bp.contacts, gravity=gravity, assemble=False)
+    attach = [(m.name, handles[m.segment], m.point) for m in pairing.model]
+    bushings = add_marker_bushings(mbs, attach, cfg.marker_stiffness, cfg.marker_damping, pos[0])
+    assemble_system(mbs, handles)
+    anchors = MarkerAnchors(mbs, bushings, t, pos)
+    span = float(t[-1] - t[0])
+    ticks = iter(np.linspace(t[0], t[-1], 11)[1:])
+    nxt = [next(ticks)]
+
+    def pre_step(mbs, tt):
+        anchors(tt)
+        commit_contacts(mbs, handles)
+        if tt >= nxt[0] - 1e-12:
+            progress(f"  IK t = {tt:.2f} s ({100 * (tt - t[0]) / span:.0f} %)")
+            nxt[0] = next(ticks, np.inf)
+        return True
+
+    mbs.SetPreStepUserFunction(pre_step)
+    n = max(1, int(round(span / cfg.step)))
+    settings = solver_settings(float(t[-1]), span / n, start_time=float(t[0]),
+                               record_period=1.0 / cfg.record_rate)
+    started = _time.perf_counter()
+    try:
+        report = run_dynamic(mbs, settings, handles)
+        data, completed, message = report.sensor_data, True, "ok"
+        steps, newton = report.steps_taken, report.newton_iterations
+    except SimulationFailed as exc:
+        data, completed, message, steps, newton = exc.sensor_data, False, str(exc), 0, 0
+    wall = _time.perf_counter() - started
+    return _collect(model, bp, pairing, targets, data, first, completed, message, wall, steps,
+                    newton)
+
+
+def _collect(model, bp, pairing, targets, data, first, completed, message, wall, steps, newton):
+    pelvis = data["pelvis/position"]
+    tk = pelvis[:, 0]
+    coords = {}
+    for joint in bp.revolutes.values():
+        for name in joint:
+            coords[name] = data[f"{name}/angle"][:, 1]
+    rot = data["pelvis/rotation"][:, 1:].reshape(-1, 3, 3)
+    res = np.full((len(tk), len(pairing.model)), np.nan)
+    for j, m in enumerate(pairing.model):
+        p = data[f"{m.segment}/position"][:, 1:]
+        r = data[f"{m.segment}/rotation"][:, 1:].reshape(-1, 3, 3)
+        model_pt = p + np.einsum("nij,j->ni", r, np.asarray(m.point))
+        target = np.column_stack([np.interp(tk, targets.time, targets.positions[:, j, c],
+                                            left=np.nan, right=np.nan) for c in range(3)])
+        res[:, j] = np.linalg.norm(model_pt - target, axis=1)
+    notes = [f"marker {mk} off from {a:.3f} to {b:.3f} s (gap not bridged)"
+             for mk, a, b in targets.off]
+    return IKResult(tk, coords, rot, pelvis[:, 1:], [m.name for m in pairing.model], res, first,
+                    completed, message, wall, steps, newton, notes, data)

@@ -1,0 +1,111 @@
+"""What a gait IK run writes: joint angles (.mot, opens in OpenSim), marker residuals, the
+pelvis (stabiliser) path and the feet's floor forces (CSV with units), PNG plots, a summary."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .. import plots
+from ..io.mot import Table, write_mot
+from ..results import Channel, write_table
+
+SAGITTAL = ("hip_{s}_flexion", "knee_{s}", "knee_{s}_flexion", "ankle_{s}", "mtp_{s}")
+
+
+def pelvis_columns(rotation, position) -> dict:
+    """OpenSim's pelvis coordinates: tilt, list, rotation (Cardan z-x-y, degrees) and
+    translations (m)."""
+    zxy = Rotation.from_matrix(rotation).as_euler("ZXY", degrees=True)
+    return {"pelvis_tilt": zxy[:, 0], "pelvis_list": zxy[:, 1], "pelvis_rotation": zxy[:, 2],
+            "pelvis_tx": position[:, 0] / 1000.0, "pelvis_ty": position[:, 1] / 1000.0,
+            "pelvis_tz": position[:, 2] / 1000.0}
+
+
+def angle_table(name: str, time, coordinates: dict, rotation, position) -> Table:
+    cols = pelvis_columns(rotation, position)
+    cols.update({k: np.degrees(v) for k, v in coordinates.items()})
+    return Table(np.asarray(time, float), cols, in_degrees=True, header={"name": name})
+
+
+def foot_forces(result) -> dict:
+    """Floor force [N] on each foot (sum over its skin parts), global, at the record times."""
+    out = {}
+    for side in ("r", "l"):
+        keys = [k for k in result.sensor_data
+                if k.startswith("skin_") and k.endswith(f"_{side}:floor/force_b")]
+        if keys:
+            out[side] = sum(result.sensor_data[k][:, 1:] for k in keys)
+    return out
+
+
+def write_outputs(run_dir: Path, result, truth=None, body_mass: float | None = None) -> dict:
+    """Write every output; ``truth``: the generating walk (embedded default) to compare with."""
+    run_dir = Path(run_dir)
+    paths = {}
+    t = result.time
+    paths["angles"] = write_mot(run_dir / "joint_angles.mot", angle_table(
+        "joint_angles", t, result.coordinates, result.pelvis_rotation, result.pelvis_position))
+    rows = [Channel("time", "s", t)] + [Channel(f"residual_{n}", "mm", result.residuals[:, j])
+                                        for j, n in enumerate(result.marker_names)]
+    paths["residuals"] = write_table(run_dir / "marker_residuals.csv", rows)
+    rot = Rotation.from_matrix(result.pelvis_rotation).as_rotvec()
+    paths["pelvis"] = write_table(run_dir / "stabiliser_path.csv", [
+        Channel("time", "s", t), *[Channel(f"pelvis_{a}", "mm", result.pelvis_position[:, i])
+                                   for i, a in enumerate("xyz")],
+        *[Channel(f"pelvis_rotvec_{a}", "rad", rot[:, i]) for i, a in enumerate("xyz")]])
+    feet = foot_forces(result)
+    if feet:
+        paths["feet"] = write_table(run_dir / "foot_forces.csv", [Channel("time", "s", t)] + [
+            Channel(f"foot_{s}_{a}", "N", f[:, i]) for s, f in feet.items()
+            for i, a in enumerate("xyz")])
+        plots.lines(run_dir / "foot_forces.png", t,
+                    {f"{s} vertical": f[:, 1] for s, f in feet.items()}
+                    | {f"{s} fore-aft": f[:, 0] for s, f in feet.items()},
+                    xlabel="time [s]", ylabel="force [N]", title="floor force per foot (IK)")
+    groups, compare = {}, {}
+    for side in ("r", "l"):
+        for pattern in SAGITTAL:
+            name = pattern.format(s=side)
+            if name not in result.coordinates:
+                continue
+            series = {"IK": (t, np.degrees(result.coordinates[name]))}
+            if truth is not None and name in truth.angles:
+                ref = np.interp(t, truth.time, truth.angles[name])
+                series["truth"] = (t, np.degrees(ref))
+                d = np.degrees(result.coordinates[name] - ref)
+                compare[name] = (float(np.sqrt(np.mean(d ** 2))), float(np.abs(d).max()))
+            groups[name] = series
+    paths["angles_png"] = plots.panels(run_dir / "joint_angles.png", groups, xlabel="time [s]",
+                                       ylabel="angle [deg]", title="joint angles: IK"
+                                       + (" vs the generating truth" if truth is not None else ""))
+    rms = np.sqrt(np.nanmean(result.residuals ** 2, axis=0))
+    order = np.argsort(rms)[::-1]
+    paths["residuals_png"] = plots.lines(
+        run_dir / "marker_residuals.png", {"RMS over markers": t},
+        {"RMS over markers": np.sqrt(np.nanmean(result.residuals ** 2, axis=1))},
+        xlabel="time [s]", ylabel="marker residual [mm]",
+        title="marker residuals; worst: " + ", ".join(
+            f"{result.marker_names[j]} {rms[j]:.1f}" for j in order[:4]))
+    lines = [f"# Gait IK: {'completed' if result.completed else 'FAILED'}", "",
+             f"- solved {t[0]:.3f}–{t[-1]:.3f} s in {result.wall:.1f} s wall "
+             f"({result.steps} steps, {result.newton_iterations} Newton iterations)",
+             f"- start pose (least squares, frame 0): marker RMS {result.start_fit.rms:.2f} mm",
+             f"- marker residual: RMS {np.sqrt(np.nanmean(result.residuals ** 2)):.2f} mm, "
+             f"max {np.nanmax(result.residuals):.2f} mm over {len(result.marker_names)} markers"]
+    if feet and body_mass:
+        w = body_mass * 9810.0
+        total = sum(f[:, 1] for f in feet.values())
+        lines.append(f"- floor force, vertical, both feet: mean {np.mean(total) / w:.2f} BW "
+                     f"(1.00 BW in a steady walk), peak {np.max(total) / w:.2f} BW")
+    if compare:
+        lines += ["", "| coordinate | RMS vs truth [deg] | max [deg] |", "|---|---|---|"]
+        lines += [f"| {k} | {a:.2f} | {b:.2f} |" for k, (a, b) in compare.items()]
+    lines += ["", *[f"- {n}" for n in result.notes]]
+    if not result.completed:
+        lines += ["", "## Failure", "", result.message]
+    (run_dir / "summary.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    paths["summary"] = run_dir / "summary.md"
+    return {"paths": paths, "compare": compare}

@@ -1,0 +1,70 @@
+"""Marker-driven inverse kinematics of gait through bushings, the source's method.
+
+    python scenarios/gait_ik.py [scenario.yaml] [--run NAME]
+
+Default (gait_ik.yaml): the anthropometric source subject (female, 159.5 cm, 59 kg) walking the
+project's normative gait, filmed by the virtual lab (no data needed). Writes
+results/<scenario>/<run>/: scenario.resolved.yaml, lab/ (the virtual trial: TRC, C3D, truth),
+joint_angles.mot (OpenSim), marker_residuals.csv, stabiliser_path.csv, foot_forces.csv,
+joint_angles.png (IK beside the generating truth), marker_residuals.png, foot_forces.png and
+summary.md. A failed run writes failure.txt and the outputs of what it computed.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from kneeexu import study
+from kneeexu.body import describe_body
+from kneeexu.body.markers import marker_set
+from kneeexu.errors import InputError
+from kneeexu.experiments import gait_ik, gait_markers, gait_outputs
+
+HERE = Path(__file__).resolve().parent
+
+
+def main(path: Path = HERE / "gait_ik.yaml", run: str | None = None,
+         overrides: dict | None = None, root: Path | None = None, progress=print) -> Path:
+    t0 = time.perf_counter()
+    sc, run_dir = study.start_run(path, overrides, run, root, progress)
+    if sc.body is None or sc.experiment is None or type(sc.experiment).__name__ != "GaitIK":
+        raise InputError("a gait IK scenario needs a body: section and experiment kind gait_ik",
+                         file=path, key="body / experiment.kind")
+    cfg = sc.experiment
+    model = describe_body(sc.body, name=sc.name)
+    localizers = marker_set(model)
+    truth = None
+    if cfg.trial is None:
+        filmed = gait_markers.film_normative_walk(model, localizers, cfg, run_dir / "lab")
+        trial = filmed.recording.paths["trc"]   # read back as a user's trial would be
+        truth = filmed.walk
+        progress(f"normative walk: stride {filmed.walk.stride:.0f} mm, "
+                 f"{filmed.walk.speed / 1000:.2f} m/s, filmed at {cfg.lab.rate:g} Hz -> {trial}")
+    else:
+        trial = cfg.trial
+    data = gait_markers.read_markers(trial)
+    pairing = gait_markers.pair_markers(gait_markers.model_markers(localizers), data,
+                                        cfg.marker_map, file=trial)
+    targets = gait_markers.prepare_targets(data, pairing.columns, cfg)
+    progress(f"{len(pairing.model)} markers driven; "
+             f"{len(targets.off)} span(s) switched off; trial markers unused: "
+             f"{', '.join(pairing.unmatched_trial) or 'none'}")
+    result = gait_ik.run(model, pairing, targets, cfg, progress=progress)
+    out = gait_outputs.write_outputs(run_dir, result, truth, body_mass=sc.body.mass)
+    if not result.completed:
+        (run_dir / "failure.txt").write_text(result.message + "\n", encoding="utf-8")
+        progress(f"FAILED: {result.message}")
+    for name, (rms, mx) in out["compare"].items():
+        progress(f"  {name:18s} RMS {rms:5.2f} deg, max {mx:5.2f} deg vs truth")
+    progress(f"done in {time.perf_counter() - t0:.1f} s")
+    return run_dir
+
+
+def cli(argv=None) -> int:
+    return study.cli(main, HERE / "gait_ik.yaml", __doc__.splitlines()[0], argv)
+
+
+if __name__ == "__main__":
+    sys.exit(cli())

@@ -1,0 +1,24 @@
+import numpy as np
+
+from kneeexu.io.mot import read_mot
+from kneeexu.results import read_table
+from tests.scenarios.scripts import load_script
+
+
+def test_script_writes_outputs(tmp_path):
+    script = load_script("gait_ik")
+    run = script.main(run="short", root=tmp_path, progress=lambda s: None,
+                      overrides={"experiment": {"walk": {"cycles": 0.25}}})
+    for name in ("scenario.resolved.yaml", "joint_angles.mot", "marker_residuals.csv",
+                 "stabiliser_path.csv", "foot_forces.csv", "joint_angles.png",
+                 "marker_residuals.png", "foot_forces.png", "summary.md",
+                 "lab/normative_walk.trc", "lab/normative_walk.c3d"):
+        assert (run / name).is_file(), name
+    angles = read_mot(run / "joint_angles.mot")
+    assert angles.in_degrees and "knee_r" in angles.columns and "pelvis_tx" in angles.columns
+    # Knee flexion in the first quarter of a stride after heel strike: 5-20 deg (Perry).
+    assert 3.0 < -angles.column("knee_r").min() < 25.0
+    res = read_table(run / "marker_residuals.csv")
+    worst = max(np.nanmax(v) for k, (u, v) in res.items() if k != "time")
+    assert worst < 15.0
+    assert "completed" in (run / "summary.md").read_text()
