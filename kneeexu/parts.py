@@ -238,6 +238,36 @@ class RevoluteSpec:
                             frame.position_b, frame.rotation_b, **kwargs)
 
 
+@dataclass(frozen=True)
+class FixedSpec:
+    """Two bodies welded at one frame (given in both, as for :class:`BushingSpec`): the knee
+    part's femur to the body's thigh, its tibia to the shank."""
+
+    name: str
+    body_a: str
+    body_b: str
+    position_a: Vec3 = _ZERO3
+    rotation_a: Mat3 = _IDENTITY
+    position_b: Vec3 = _ZERO3
+    rotation_b: Mat3 = _IDENTITY
+
+    def __post_init__(self):
+        _name(self.name, "fixed joint name")
+        for key in ("a", "b"):
+            _set(self, f"position_{key}", _vec(getattr(self, f"position_{key}"), 3,
+                                               f"fixed joint '{self.name}' position_{key}"))
+            _set(self, f"rotation_{key}", _rotation(getattr(self, f"rotation_{key}"),
+                                                    f"fixed joint '{self.name}' rotation_{key}"))
+
+    @staticmethod
+    def at_global_point(name: str, body_a: RigidBodySpec, body_b: RigidBodySpec,
+                        position) -> "FixedSpec":
+        frame = BushingSpec.at_global_frame(name, body_a, body_b, position,
+                                            stiffness=np.zeros((6, 6)), damping=np.zeros((6, 6)))
+        return FixedSpec(name, body_a.name, body_b.name, frame.position_a, frame.rotation_a,
+                         frame.position_b, frame.rotation_b)
+
+
 def frame_with_z(axis) -> np.ndarray:
     """A rotation matrix whose third column is the unit ``axis`` (the others completing a
     right-handed frame, the first as close to global x as the axis allows)."""
@@ -275,7 +305,8 @@ class MeshContactPairSpec:
 
 @dataclass(frozen=True)
 class Parts:
-    """Everything the builder adds: bodies, ligaments, bushings, contact pairs and revolutes.
+    """Everything the builder adds: bodies, ligaments, bushings, contact pairs, revolutes and
+    fixed joints.
 
     Names are unique across all parts; every referenced body exists.
     """
@@ -285,20 +316,22 @@ class Parts:
     bushings: tuple[BushingSpec, ...] = ()
     contact_pairs: tuple[MeshContactPairSpec, ...] = field(default=())
     revolutes: tuple[RevoluteSpec, ...] = ()
+    fixed: tuple[FixedSpec, ...] = ()
 
     def __post_init__(self):
-        for attr in ("bodies", "ligaments", "bushings", "contact_pairs", "revolutes"):
+        for attr in ("bodies", "ligaments", "bushings", "contact_pairs", "revolutes", "fixed"):
             _set(self, attr, tuple(getattr(self, attr)))
         seen: set[str] = set()
         for part in (self.bodies + self.ligaments + self.bushings + self.contact_pairs
-                     + self.revolutes):
+                     + self.revolutes + self.fixed):
             if part.name in seen:
                 raise InputError(f"part name '{part.name}' is used twice",
                                  expected="unique names across bodies, ligaments, bushings "
                                           "and contact pairs")
             seen.add(part.name)
         bodies = {b.name: b for b in self.bodies}
-        for part in self.ligaments + self.bushings + self.contact_pairs + self.revolutes:
+        for part in (self.ligaments + self.bushings + self.contact_pairs + self.revolutes
+                     + self.fixed):
             for end in (part.body_a, part.body_b):
                 if end not in bodies:
                     raise InputError(f"'{part.name}' refers to unknown body '{end}'",

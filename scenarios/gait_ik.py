@@ -21,6 +21,7 @@ from kneeexu.body import describe_body
 from kneeexu.body.markers import marker_set
 from kneeexu.errors import InputError
 from kneeexu.experiments import gait_ik, gait_markers, gait_outputs
+from kneeexu.knee import describe_knee
 
 HERE = Path(__file__).resolve().parent
 
@@ -51,7 +52,9 @@ def main(path: Path = HERE / "gait_ik.yaml", run: str | None = None,
     progress(f"{len(pairing.model)} markers driven; "
              f"{len(targets.off)} span(s) switched off; trial markers unused: "
              f"{', '.join(pairing.unmatched_trial) or 'none'}")
-    result = gait_ik.run(model, pairing, targets, cfg, progress=progress)
+    knee = describe_knee(sc) if sc.body.knees.right == "anatomical" else None
+    result = gait_ik.run(model, pairing, targets, cfg, knee=knee, solver=sc.solver,
+                         progress=progress)
     out = gait_outputs.write_outputs(run_dir, result, truth, body_mass=sc.body.mass)
     if not result.completed:
         (run_dir / "failure.txt").write_text(result.message + "\n", encoding="utf-8")

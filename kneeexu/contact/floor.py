@@ -45,6 +45,10 @@ class FloorContact:
     """Spheres ``centres`` (n, 3) [mm, body frame] with ``radii`` (n,) [mm] against the floor;
     ``laws``: one :class:`HertzParams` per sphere (or one for all)."""
 
+    # Its anchors change between steps (commit), so the builder keeps it out of the batched
+    # coupling, whose Jacobian would not see them.
+    batchable = False
+
     def __init__(self, centres, radii, laws, friction: PreslidingFriction = presliding_friction.SOURCE,
                  height: float = 0.0):
         self.centres = np.atleast_2d(np.asarray(centres, dtype=float))
@@ -62,6 +66,7 @@ class FloorContact:
         self.height = float(height)
         self.anchors = np.full((n, 3), np.nan)   # NaN: not in contact at the last commit
         self.committed: FloorResult | None = None  # the evaluation at the last commit
+        self.scale = 1.0   # the floor's loads × this (a run ramps the floor in from 0)
 
     def _kinematics(self, pose, vel):
         (p, r), (v, w) = pose, vel
@@ -82,6 +87,9 @@ class FloorContact:
                             self.radii, self._laws, self.anchors, self.height, fp.static,
                             fp.dynamic, fp.stiction_velocity, fp.friction_velocity,
                             fp.presliding, fp.damping_time, normal, fric, depth)
+        if self.scale != 1.0:
+            f, tq, normal, fric = f * self.scale, tq * self.scale, normal * self.scale, \
+                fric * self.scale
         # On the floor: the opposite loads, the torque moved to the floor's reference point
         # (Σ x × F = τ_b + p_b × F).
         d = np.asarray(p, float) - np.asarray(pose_a[0], float)
@@ -100,6 +108,7 @@ class FloorContact:
         anchor = np.where(np.isnan(self.anchors), points, self.anchors)
         slip = points - anchor
         slip[:, 1] = 0.0
+        normal = normal * self.scale
         fric = presliding_friction.force(slip, tangential_vel, normal, self.friction)
         forces = normal[:, None] * _UP + fric
         f = forces.sum(axis=0)

@@ -22,13 +22,16 @@ from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 from ..body.kinematics import coordinates, point_positions, segment_poses
+from ..body.knee_part import attach_knee, carried_poses
 from ..body.parts import body_parts, posed
 from ..mbs import (DEFAULT_GRAVITY, SimulationFailed, assemble_system, build, run_dynamic,
                    solver_settings)
 from ..mbs.contact_loads import commit_contacts
+from ..mbs.follower import add_follower_forces, update_follower_forces
 from ..mbs.marker_bushings import MarkerAnchors, add_marker_bushings
 from ..virtual_lab.rigid_fit import fit_rigid
 from .gait_markers import Pairing, Targets
+from .knee_system import quadriceps_forces
 
 # Weak prior [mm of marker error per rad] pulling unobserved coordinates to the build pose.
 PRIOR = 2.0
@@ -113,40 +116,87 @@ class IKResult:
     sensor_data: dict = field(default_factory=dict, repr=False)
 
 
-def run(model, pairing: Pairing, targets: Targets, cfg, *, progress=print) -> IKResult:
+def run(model, pairing: Pairing, targets: Targets, cfg, *, knee=None, solver=None,
+        progress=print) -> IKResult:
     """Drive ``model`` with ``targets`` (markers in ``pairing`` order) from its first frame to
-    its last at step ``cfg.step``; a failed run returns what it computed (completed False)."""
-    t, pos = targets.time, targets.positions
-    first = fit_pose(model, pairing, pos[0])
-    second = fit_pose(model, pairing, pos[1], guess=first)
-    poses, vel = _velocities(model, first, second, float(t[1] - t[0]))
+    its last at step ``cfg.step``; a failed run returns what it computed (completed False).
+
+    ``knee``: the :class:`~kneeexu.knee.model.KneeModel` of an anatomical right knee (its
+    contacts batched, its quadriceps holding the patella with their tone); ``solver``: the
+    scenario's solver section (Newton tolerances, ligament backend)."""
+    t_out = targets.time[0]
+    first = fit_pose(model, pairing, targets.positions[0])
+    second = fit_pose(model, pairing, targets.positions[1], guess=first)
     progress(f"start pose: marker RMS {first.rms:.1f} mm (least squares, frame 0)")
+    t, pos, a, b = _with_lead_in(model, pairing, targets, first, second, cfg.lead_in)
+    poses, vel = _velocities(model, a, b, float(t[1] - t[0]))
 
     bp = body_parts(model, floor=cfg.floor)
+    if knee is not None:
+        attached = attach_knee(bp, model, knee)
+        kp, kv = carried_poses(attached, model, poses, vel)
+        poses, vel, bp = poses | kp, vel | kv, attached.body
     parts = posed(bp.parts, poses, vel)
     mbs = exu.SystemContainer().AddSystem()
     gravity = DEFAULT_GRAVITY if cfg.gravity else (0.0, 0.0, 0.0)
-    handles = build(mbs, parts, contacts=bp.contacts, gravity=gravity, assemble=False)
+    handles = build(mbs, parts, contacts=bp.contacts, gravity=gravity, assemble=False,
+                    contact_coupling="batched" if knee is not None else "loads",
+                    ligament_backend=solver.ligament_backend if solver else "symbolic")
+    quads = add_follower_forces(mbs, quadriceps_forces(knee, handles)) if knee else []
     attach = [(m.name, handles[m.segment], m.point) for m in pairing.model]
     bushings = add_marker_bushings(mbs, attach, cfg.marker_stiffness, cfg.marker_damping, pos[0])
     assemble_system(mbs, handles)
+    # The solver's clock starts at 0 (Exudyn refuses a negative start): trial time − clock0.
+    clock0 = float(t[0])
+    t = t - clock0
     anchors = MarkerAnchors(mbs, bushings, t, pos)
     span = float(t[-1] - t[0])
-    ticks = iter(np.linspace(t[0], t[-1], 11)[1:])
+    ticks = iter(np.linspace(t_out - clock0, t[-1], 11)[1:])
     nxt = [next(ticks)]
+
+    floors = [c for c in bp.contacts.values() if hasattr(c, "scale")]
+
+    def ramp(tt):
+        if cfg.lead_in <= 0:
+            return 1.0
+        u = float(np.clip((tt - t[0]) / cfg.lead_in, 0.0, 1.0))
+        return u * u * (3.0 - 2.0 * u)
+
+    gravity_loads = [h.gravity_load for h in handles.bodies.values() if h.gravity_load is not None]
+    ramping = [True]
+
+    def apply_ramp(tt):
+        # The floor, gravity and the quadriceps tone come in over the lead-in, as the knee
+        # experiments ramp them in: a knee started unsettled under full load fails its step.
+        f = ramp(tt)
+        for c in floors:
+            c.scale = f
+        for load in gravity_loads:
+            mbs.SetLoadParameter(load, "loadVector", [f * g for g in gravity])
+        update_follower_forces(mbs, quads, f)
+        ramping[0] = f < 1.0
+
+    apply_ramp(float(t[0]))
 
     def pre_step(mbs, tt):
         anchors(tt)
+        if ramping[0]:
+            apply_ramp(tt)
+        else:
+            update_follower_forces(mbs, quads)
         commit_contacts(mbs, handles)
         if tt >= nxt[0] - 1e-12:
-            progress(f"  IK t = {tt:.2f} s ({100 * (tt - t[0]) / span:.0f} %)")
+            progress(f"  IK t = {tt + clock0:.2f} s ({100 * (tt - t[0]) / span:.0f} %)")
             nxt[0] = next(ticks, np.inf)
         return True
 
     mbs.SetPreStepUserFunction(pre_step)
     n = max(1, int(round(span / cfg.step)))
+    tol = {} if solver is None else {"newton_rel_tol": solver.newton_rel_tol,
+                                     "newton_abs_tol": solver.newton_abs_tol,
+                                     "spectral_radius": solver.spectral_radius}
     settings = solver_settings(float(t[-1]), span / n, start_time=float(t[0]),
-                               record_period=1.0 / cfg.record_rate)
+                               record_period=1.0 / cfg.record_rate, **tol)
     started = _time.perf_counter()
     try:
         report = run_dynamic(mbs, settings, handles)
@@ -155,8 +205,44 @@ def run(model, pairing: Pairing, targets: Targets, cfg, *, progress=print) -> IK
     except SimulationFailed as exc:
         data, completed, message, steps, newton = exc.sensor_data, False, str(exc), 0, 0
     wall = _time.perf_counter() - started
-    return _collect(model, bp, pairing, targets, data, first, completed, message, wall, steps,
+    keep = {}
+    for k, v in data.items():
+        v = v.copy()
+        v[:, 0] += clock0
+        keep[k] = v[v[:, 0] >= t_out - 1e-9]
+    return _collect(model, bp, pairing, targets, keep, first, completed, message, wall, steps,
                     newton)
+
+
+def _extrapolated(first: PoseFit, second: PoseFit, dt: float, tau) -> list[PoseFit]:
+    """Poses at times ``tau`` [s] from ``first``, every coordinate and the pelvis moving on at
+    the rate between the two fitted frames."""
+    w = Rotation.from_matrix(second.rotation @ first.rotation.T).as_rotvec() / dt
+    v = (second.position - first.position) / dt
+    out = []
+    for x in np.atleast_1d(tau):
+        angles = {k: q + (second.angles[k] - q) / dt * x for k, q in first.angles.items()}
+        r = Rotation.from_rotvec(w * x).as_matrix() @ first.rotation
+        out.append(PoseFit(angles, r, first.position + v * x, 0.0))
+    return out
+
+
+def _with_lead_in(model, pairing, targets, first: PoseFit, second: PoseFit, lead_in: float):
+    """The record with ``lead_in`` [s] of frames before its first: the markers of the fitted
+    first pose moving on backwards at its fitted rate (kinematically consistent), and the two
+    poses the run starts between."""
+    time, positions = targets.time, targets.positions
+    dt = float(time[1] - time[0])
+    if lead_in <= 0:
+        return time, positions, first, second
+    back = -dt * np.arange(int(np.ceil(lead_in / dt)), 0, -1)
+    fits = _extrapolated(first, second, dt, back)
+    names = [n for n, _ in coordinates(model)]
+    poses = segment_poses(model, {n: np.array([f.angles[n] for f in fits]) for n in names},
+                          np.array([f.rotation for f in fits]), np.array([f.position for f in fits]))
+    pre = np.stack([point_positions(poses, m.segment, m.point) for m in pairing.model], axis=1)
+    return (np.concatenate([time[0] + back, time]), np.concatenate([pre, positions]),
+            fits[0], fits[1] if len(fits) > 1 else first)
 
 
 def _collect(model, bp, pairing, targets, data, first, completed, message, wall, steps, newton):

@@ -7,10 +7,8 @@ experiment), optional constant loads (tests), timing counters around every conta
 (loads coupling) and pre-step hooks (progress, recording arrays the sensors cannot hold).
 
 Quadriceps: each line is a constant-magnitude force at its patellar point directed at its
-femoral origin. The direction follows the patella: it is recomputed in the pre-step function
-from the converged pose at the start of each step and held during the step — a one-step lag
-of a 7.5 N follower force whose line turns by at most a few milliradians per 1 ms step (the
-flexion rate peaks at 3.9 rad/s), not a stiff force frozen like a contact would be.
+femoral origin, following the patella (:mod:`kneeexu.mbs.follower`; the flexion rate peaks at
+3.9 rad/s, so its line turns by a few milliradians per 1 ms step).
 """
 
 from __future__ import annotations
@@ -26,8 +24,9 @@ from exudyn import itemInterface as eii
 
 from ..mbs import DEFAULT_GRAVITY, Handles, assemble_system, build
 from ..mbs.drivers import FlexionDriverHandle, add_driver_sensors, add_flexion_driver
+from ..mbs.follower import FollowerForce, add_follower_forces, update_follower_forces
 from ..errors import InputError
-from ..knee.model import KneeModel, QuadricepsLine
+from ..knee.model import KneeModel
 from ..parts import Parts
 
 OVT = exu.OutputVariableType
@@ -54,13 +53,6 @@ class TimedContact:
 
 
 @dataclass
-class QuadricepsLoad:
-    line: QuadricepsLine
-    marker: Any
-    load: Any
-
-
-@dataclass
 class KneeSystem:
     """The built system. ``hooks`` are called as ``hook(system, t)`` before every step, t
     being the END time of that step (Exudyn's pre-step convention; the state is at its start)."""
@@ -70,7 +62,7 @@ class KneeSystem:
     knee: KneeModel
     handles: Handles
     driver: FlexionDriverHandle | None
-    quadriceps: list[QuadricepsLoad]
+    quadriceps: list[FollowerForce]
     contacts: dict[str, TimedContact]
     hooks: list[Callable] = field(default_factory=list)
     pre_step: Any = None  # the function Exudyn calls, kept alive here
@@ -128,14 +120,7 @@ class KneeSystem:
         for load, force in self.body_loads:
             self.mbs.SetLoadParameter(load, "loadVector",
                                       (f * np.asarray(force(t), float)).tolist())
-        if not self.quadriceps:
-            return
-        (p, r), _ = self.body_state(PATELLA)
-        for q in self.quadriceps:
-            at = p + r @ np.asarray(q.line.point, float)
-            d = np.asarray(q.line.origin, float) - at
-            self.mbs.SetLoadParameter(q.load, "loadVector",
-                                      (f * q.line.force / np.linalg.norm(d)) * d)
+        update_follower_forces(self.mbs, self.quadriceps, f)
 
 
 @dataclass(frozen=True)
@@ -199,6 +184,17 @@ def add_shank_rotation_restraint(mbs, knee: KneeModel, handles: Handles, stiffne
         visualization=eii.VObjectConnectorRigidBodySpringDamper(show=False)))
 
 
+def quadriceps_forces(knee: KneeModel, handles: Handles) -> list[FollowerForce]:
+    """The knee's quadriceps lines as follower forces patella → femur (origins given in the
+    knee's own frame, where its femur sits at its spec's pose)."""
+    femur = handles[FEMUR]
+    spec = knee.parts.body(FEMUR)
+    p0, r0 = np.asarray(spec.position), np.asarray(spec.rotation)
+    return [FollowerForce(f"quadriceps:{q.name}", handles[PATELLA], np.asarray(q.point, float),
+                          femur, r0.T @ (np.asarray(q.origin, float) - p0), q.force)
+            for q in knee.quadriceps]
+
+
 def _without_contacts(parts: Parts) -> Parts:
     return Parts(bodies=parts.bodies, ligaments=parts.ligaments, bushings=parts.bushings)
 
@@ -249,14 +245,7 @@ def build_knee_system(knee: KneeModel, *, ligament_backend: str = "symbolic",
         add_driver_sensors(mbs, driver)
     quads = []
     if quadriceps and knee.quadriceps:
-        patella = handles[PATELLA]
-        for line in knee.quadriceps:
-            m = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=patella.body,
-                                                     localPosition=list(line.point)))
-            load = mbs.AddLoad(eii.LoadForceVector(name=f"quadriceps:{line.name}",
-                                                   markerNumber=m, loadVector=[0.0, 0.0, 0.0],
-                                                   bodyFixed=False))
-            quads.append(QuadricepsLoad(line, m, load))
+        quads = add_follower_forces(mbs, quadriceps_forces(knee, handles))
     for body, force in (loads or {}).items():
         mbs.AddLoad(eii.LoadForceVector(name=f"load:{body}", markerNumber=handles[body].marker,
                                         loadVector=[float(x) for x in force], bodyFixed=False))

@@ -13,7 +13,7 @@ import exudyn as exu
 import numpy as np
 from exudyn import itemInterface as eii
 
-from ..parts import RevoluteSpec
+from ..parts import FixedSpec, RevoluteSpec
 from .handles import BodyHandle, JointHandle
 
 OVT = exu.OutputVariableType
@@ -58,3 +58,12 @@ def add_joint_sensors(mbs, handle: JointHandle) -> None:
         handle.sensors[channel] = mbs.AddSensor(eii.SensorObject(
             objectNumber=handle.spring, outputVariableType=ovt, storeInternal=True,
             writeToFile=False))
+
+
+def add_fixed(mbs, spec: FixedSpec, body_a: BodyHandle, body_b: BodyHandle):
+    """Weld two bodies at the spec's frame: all six relative coordinates constrained."""
+    ma = _marker(mbs, body_a, spec.position_a, spec.rotation_a)
+    mb = _marker(mbs, body_b, spec.position_b, spec.rotation_b)
+    return mbs.AddObject(eii.ObjectJointGeneric(
+        name=spec.name, markerNumbers=[ma, mb], constrainedAxes=[1, 1, 1, 1, 1, 1],
+        visualization=eii.VObjectJointGeneric(show=False)))

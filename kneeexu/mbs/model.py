@@ -21,7 +21,7 @@ from .bushings import add_bushing, add_bushing_sensors
 from .contact_batch import BatchedPair, ContactBatch
 from .contact_loads import add_contact_pair, add_contact_sensors, finalize_contact_pair
 from .handles import Handles
-from .joints import add_joint_sensors, add_revolute
+from .joints import add_fixed, add_joint_sensors, add_revolute
 from .ligaments import BACKENDS, add_ligament, add_ligament_sensors, attach_symbolic_law
 
 DEFAULT_GRAVITY = (0.0, GRAVITY, 0.0)  # mm/s²; y is superior
@@ -70,14 +70,20 @@ def build(mbs, parts: Parts, *, contacts: Mapping[str, object] | None = None,
         handles.add(add_bushing(mbs, spec, handles[spec.body_a], handles[spec.body_b]))
     for spec in parts.revolutes:
         handles.add(add_revolute(mbs, spec, handles[spec.body_a], handles[spec.body_b]))
-    if contact_coupling == "loads":
-        for spec in parts.contact_pairs:
+    for spec in parts.fixed:
+        add_fixed(mbs, spec, handles[spec.body_a], handles[spec.body_b])
+    # A contact with state committed between steps (the floor's friction anchors; it says
+    # batchable = False) always goes through loads, whose coupling commits it.
+    batched = [p for p in parts.contact_pairs if contact_coupling != "loads"
+               and getattr(contacts[p.contact], "batchable", True)]
+    for spec in parts.contact_pairs:
+        if spec not in batched:
             handles.add(add_contact_pair(mbs, spec, contacts[spec.contact],
                                          handles[spec.body_a], handles[spec.body_b]))
-    elif parts.contact_pairs:
+    if batched:
         batch = ContactBatch(jacobian="numerical" if contact_coupling == "batched_numerical"
                              else "analytic")
-        for spec in parts.contact_pairs:
+        for spec in batched:
             handles.add(batch.add_pair(spec, contacts[spec.contact], handles[spec.body_a],
                                        handles[spec.body_b]))
         batch.add_to_mbs(mbs)

@@ -68,3 +68,6 @@ class GaitIK:
     record_rate: float = field(default=100.0, metadata=_q("Hz", positive=True))
     floor: bool = True
     gravity: bool = True
+    # Before the trial's first frame: the fitted first pose runs on at its fitted rate while
+    # the floor, gravity and quadriceps tone ramp in from 0; not part of the output.
+    lead_in: float = field(default=0.1, metadata=_q("s", nonnegative=True))

@@ -1,0 +1,119 @@
+"""The anatomical knee as a part of the body: the knee's own description (:mod:`kneeexu.knee`)
+attached at the thigh's and shank's ``knee`` sites, as dm_control attaches a model at a site.
+
+The knee part is placed so that its flexion axis passes through the body's knee centre, its
+frame parallel to the body's (both x anterior, y superior, z to the right for a right knee).
+Its femur is welded to the thigh and its tibia to the shank, so the knee's own code (contacts,
+ligaments, menisci, patella, quadriceps tone) runs unchanged inside the walking body; the knee
+bones' mass and inertia are taken out of the thigh and shank they are welded to, so the body's
+mass and inertia stay the regression's. Only a right knee geometry exists: an anatomical left
+knee would need it mirrored, which is not done.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from ..knee.model import KneeModel
+from ..parts import FixedSpec, Parts, RigidBodySpec
+from .model import BodyModel
+from .parts import BodyParts
+
+FEMUR, TIBIA, PATELLA = "femur", "tibia", "patella"
+
+
+@dataclass(frozen=True)
+class AttachedKnee:
+    """The body parts with the knee inside; which body segment carries each knee body (for
+    posing it); the quadriceps lines (patella point, femur-frame origin, force)."""
+
+    body: BodyParts
+    carried_by: dict[str, str]
+    knee: KneeModel
+    shift: np.ndarray
+
+
+def _inertia_about(mass, com, inertia, point=np.zeros(3)):
+    d = np.asarray(com, float) - point
+    return np.asarray(inertia, float) + mass * (d @ d * np.eye(3) - np.outer(d, d))
+
+
+def _without(seg: RigidBodySpec, parts: list[RigidBodySpec]) -> RigidBodySpec:
+    """``seg`` minus the mass, CoM moment and inertia of ``parts`` (all at their start poses,
+    frames parallel), so that seg + parts is what seg was."""
+    o = np.asarray(seg.position, float)
+    m = seg.mass
+    first = m * np.asarray(seg.com)
+    j = _inertia_about(m, seg.com, seg.inertia)
+    for p in parts:
+        r = np.asarray(p.rotation)
+        c = np.asarray(p.position) + r @ np.asarray(p.com) - o
+        m -= p.mass
+        first = first - p.mass * c
+        j = j - _inertia_about(p.mass, c, r @ np.asarray(p.inertia) @ r.T)
+    if m <= 0:
+        raise InputError(f"the knee bones weigh more than the body's {seg.name}",
+                         key=f"body segment {seg.name}", got=seg.mass)
+    com = first / m
+    inertia = j - m * (com @ com * np.eye(3) - np.outer(com, com))
+    if np.any(np.linalg.eigvalsh(0.5 * (inertia + inertia.T)) <= 0):
+        raise InputError(f"{seg.name} without the knee bones has no valid inertia",
+                         key=f"body segment {seg.name}")
+    return dataclasses.replace(seg, mass=m, com=tuple(com), inertia=0.5 * (inertia + inertia.T))
+
+
+def attach_knee(bp: BodyParts, model: BodyModel, knee: KneeModel, side: str = "r") -> AttachedKnee:
+    """``bp`` (the body's parts, its knee joint left open) with ``knee`` inside on ``side``."""
+    if side != "r":
+        raise InputError("an anatomical left knee needs a mirrored (left) knee geometry, which "
+                         "kneeexu does not make yet", key="body.knees.left",
+                         expected="spherical or hinge")
+    thigh, shank = f"thigh_{side}", f"shank_{side}"
+    site = model.sites[f"{thigh}/knee"]
+    kjc = np.asarray(model.segments[thigh].origin) + np.asarray(site.point)
+    shift = kjc - np.asarray(knee.flexion_axis[0], float)
+    knee_bodies = []
+    for b in knee.parts.bodies:
+        knee_bodies.append(dataclasses.replace(b, position=np.asarray(b.position) + shift,
+                                               fixed=False))
+    by_name = {b.name: b for b in knee_bodies}
+    carried = {b.name: (shank if b.name in knee.tibia_carried else thigh) for b in knee_bodies}
+    bodies = {b.name: b for b in bp.parts.bodies}
+    clash = sorted(set(bodies) & set(by_name))
+    if clash:
+        raise InputError(f"knee part names clash with body parts: {', '.join(clash)}")
+    bodies[thigh] = _without(bodies[thigh], [b for b in knee_bodies if carried[b.name] == thigh])
+    bodies[shank] = _without(bodies[shank], [b for b in knee_bodies if carried[b.name] == shank])
+    fixed = (FixedSpec.at_global_point(f"knee_{side}:femur_weld", bodies[thigh], by_name[FEMUR],
+                                       kjc),
+             FixedSpec.at_global_point(f"knee_{side}:tibia_weld", bodies[shank], by_name[TIBIA],
+                                       kjc))
+    parts = Parts(bodies=tuple(bodies.values()) + tuple(knee_bodies),
+                  ligaments=knee.parts.ligaments,
+                  bushings=bp.parts.bushings + knee.parts.bushings,
+                  contact_pairs=bp.parts.contact_pairs + knee.parts.contact_pairs,
+                  revolutes=bp.parts.revolutes, fixed=bp.parts.fixed + fixed)
+    contacts = dict(bp.contacts) | dict(knee.contacts)
+    return AttachedKnee(BodyParts(parts, contacts, bp.revolutes), carried, knee, shift)
+
+
+def carried_poses(attached: AttachedKnee, model: BodyModel, poses: dict, velocities: dict):
+    """Start poses and velocities of the knee bodies, moving rigidly with the segment that
+    carries each (the knee as built, at the segments' pose)."""
+    out_p, out_v = {}, {}
+    for b in attached.body.parts.bodies:
+        seg = attached.carried_by.get(b.name)
+        if seg is None or seg not in poses:
+            continue
+        r, t = (np.asarray(x, float) for x in poses[seg])
+        rel = np.asarray(b.position) - np.asarray(model.segments[seg].origin)
+        pos = t + r @ rel
+        out_p[b.name] = (r @ np.asarray(b.rotation), pos)
+        if seg in velocities:
+            v, w = (np.asarray(x, float) for x in velocities[seg])
+            out_v[b.name] = (tuple(v + np.cross(w, pos - t)), tuple(w))
+    return out_p, out_v

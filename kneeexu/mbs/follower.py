@@ -1,0 +1,61 @@
+"""Constant-magnitude forces along a line between two bodies: the quadriceps tone that holds
+the patella (a point on the patella pulled towards an origin on the femur).
+
+The direction follows both bodies: it is recomputed before every step from the converged pose
+at the start of the step and held during the step — a one-step lag of a small (7.5 N) force
+whose line turns by at most a few milliradians per 1 ms step, not a stiff force frozen like a
+contact would be.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import exudyn as exu
+import numpy as np
+from exudyn import itemInterface as eii
+
+from .handles import BodyHandle
+
+OVT = exu.OutputVariableType
+
+
+def body_pose(mbs, h: BodyHandle):
+    """(position [mm], rotation body → global) of a body now (its reference if fixed)."""
+    if h.fixed:
+        return np.asarray(h.reference_position, float), np.asarray(h.reference_rotation, float)
+    return (np.asarray(mbs.GetNodeOutput(h.node, OVT.Position)),
+            np.asarray(mbs.GetNodeOutput(h.node, OVT.RotationMatrix)).reshape(3, 3))
+
+
+@dataclass
+class FollowerForce:
+    """``force`` [N] on ``on`` at ``point`` [mm, its frame] towards ``origin`` [mm, the frame of
+    ``towards``]."""
+
+    name: str
+    on: BodyHandle
+    point: np.ndarray
+    towards: BodyHandle
+    origin: np.ndarray
+    force: float
+    load: Any = None
+
+
+def add_follower_forces(mbs, forces: list[FollowerForce]) -> list[FollowerForce]:
+    for f in forces:
+        m = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=f.on.body,
+                                                 localPosition=[float(x) for x in f.point]))
+        f.load = mbs.AddLoad(eii.LoadForceVector(name=f"follower:{f.name}", markerNumber=m,
+                                                 loadVector=[0.0, 0.0, 0.0], bodyFixed=False))
+    return forces
+
+
+def update_follower_forces(mbs, forces: list[FollowerForce], scale: float = 1.0) -> None:
+    """Set every force's direction from the current poses, its magnitude × ``scale``."""
+    for f in forces:
+        p, r = body_pose(mbs, f.on)
+        q, s = body_pose(mbs, f.towards)
+        d = (q + s @ f.origin) - (p + r @ f.point)
+        mbs.SetLoadParameter(f.load, "loadVector", (scale * f.force / np.linalg.norm(d)) * d)
