@@ -54,7 +54,7 @@ def main(path: Path = HERE / "gait_ik.yaml", run: str | None = None,
              f"{', '.join(pairing.unmatched_trial) or 'none'}")
     knee = describe_knee(sc) if sc.body.knees.right == "anatomical" else None
     result = gait_ik.run(model, pairing, targets, cfg, knee=knee, solver=sc.solver,
-                         progress=progress)
+                         scenario=sc, progress=progress)
     out = gait_outputs.write_outputs(run_dir, result, truth, body_mass=sc.body.mass)
     if not result.completed:
         (run_dir / "failure.txt").write_text(result.message + "\n", encoding="utf-8")

@@ -117,3 +117,54 @@ def carried_poses(attached: AttachedKnee, model: BodyModel, poses: dict, velocit
             v, w = (np.asarray(x, float) for x in velocities[seg])
             out_v[b.name] = (tuple(v + np.cross(w, pos - t)), tuple(w))
     return out_p, out_v
+
+
+def _descendants(model: BodyModel, segment: str) -> list[str]:
+    out, todo = [], [segment]
+    while todo:
+        s = todo.pop()
+        out.append(s)
+        todo += [j.child for j in model.joints if j.parent == s]
+        todo += [b.child for b in model.bushings if b.parent == s]
+    return out
+
+
+def settled_start(attached: AttachedKnee, model: BodyModel, poses: dict, velocities: dict,
+                  settled: dict) -> tuple[dict, dict]:
+    """Start poses with the knee in ``settled`` (knee body → (R, t) in the knee's own frame,
+    e.g. after settling at the start flexion): every knee body placed from the femur's pose,
+    and the shank with everything below it moved rigidly to where the welded tibia puts it.
+    Velocities: each body moves with the segment that carries it."""
+    femur_spec = {b.name: b for b in attached.knee.parts.bodies}[FEMUR]
+    rf0, pf0 = np.asarray(femur_spec.rotation), np.asarray(femur_spec.position)
+    thigh = attached.carried_by[FEMUR]
+    shank = attached.carried_by[TIBIA]
+    rt, tt = (np.asarray(x, float) for x in poses[thigh])
+    # The femur's global pose: it moves with the thigh (welded at the build pose).
+    femur_build = np.asarray(femur_spec.position) + attached.shift
+    r_f = rt @ rf0
+    p_f = tt + rt @ (femur_build - np.asarray(model.segments[thigh].origin))
+    out_p = dict(poses)
+    for name, (r_k, p_k) in settled.items():
+        rel_r = rf0.T @ np.asarray(r_k)
+        rel_p = rf0.T @ (np.asarray(p_k) - pf0)
+        out_p[name] = (r_f @ rel_r, p_f + r_f @ rel_p)
+    # Shank from the tibia through the weld (both frames parallel in the build pose).
+    tib_spec = {b.name: b for b in attached.knee.parts.bodies}[TIBIA]
+    r_tib, p_tib = out_p[TIBIA]
+    r_s = r_tib @ np.asarray(tib_spec.rotation).T
+    p_s = p_tib + r_s @ (np.asarray(model.segments[shank].origin)
+                         - (np.asarray(tib_spec.position) + attached.shift))
+    r_old, p_old = (np.asarray(x, float) for x in poses[shank])
+    dr = r_s @ r_old.T
+    for seg in _descendants(model, shank):
+        r, t = (np.asarray(x, float) for x in poses[seg])
+        out_p[seg] = (dr @ r, p_s + dr @ (t - p_old))
+    out_v = dict(velocities)
+    for name in settled:
+        seg = attached.carried_by.get(name)
+        if seg in velocities:
+            v, w = (np.asarray(x, float) for x in velocities[seg])
+            r0, t0 = (np.asarray(x, float) for x in out_p[seg])
+            out_v[name] = (tuple(v + np.cross(w, out_p[name][1] - t0)), tuple(w))
+    return out_p, out_v

@@ -22,7 +22,10 @@ from ..errors import InputError
 from ..tissues import hertz_contact, presliding_friction
 from ..tissues.hertz_contact import HertzParams
 from ..tissues.presliding_friction import PreslidingFriction
-from .floor_kernel import floor_loads
+from .floor_kernel import floor_jacobians, floor_loads
+
+# Central-difference steps of the Jacobians: mm, rad, mm/s, rad/s (the batched coupling's).
+FD_STEPS = (1e-6, 1e-7, 1e-4, 1e-5)
 
 _UP = np.array([0.0, 1.0, 0.0])
 
@@ -39,15 +42,14 @@ class FloorResult:
     penetration: np.ndarray
     normal: np.ndarray
     friction: np.ndarray
+    jacobian: np.ndarray | None = None            # (12, 12) d wrench / d pose (batched coupling)
+    jacobian_velocity: np.ndarray | None = None   # (12, 12) d wrench / d velocity
 
 
 class FloorContact:
     """Spheres ``centres`` (n, 3) [mm, body frame] with ``radii`` (n,) [mm] against the floor;
     ``laws``: one :class:`HertzParams` per sphere (or one for all)."""
 
-    # Its anchors change between steps (commit), so the builder keeps it out of the batched
-    # coupling, whose Jacobian would not see them.
-    batchable = False
 
     def __init__(self, centres, radii, laws, friction: PreslidingFriction = presliding_friction.SOURCE,
                  height: float = 0.0):
@@ -82,20 +84,28 @@ class FloorContact:
         n = len(self.centres)
         normal, fric, depth = np.empty(n), np.empty((n, 3)), np.empty(n)
         fp = self.friction
+        # The ramp scales stiffness and damping: force and friction (∝ N) scale with them.
+        laws = self._laws if self.scale == 1.0 else self._laws * np.array(
+            [self.scale, 1.0, self.scale, 1.0])
         f, tq = floor_loads(np.asarray(p, float), np.ascontiguousarray(r, dtype=float),
                             np.asarray(v, float), np.asarray(w, float), self.centres,
-                            self.radii, self._laws, self.anchors, self.height, fp.static,
+                            self.radii, laws, self.anchors, self.height, fp.static,
                             fp.dynamic, fp.stiction_velocity, fp.friction_velocity,
                             fp.presliding, fp.damping_time, normal, fric, depth)
-        if self.scale != 1.0:
-            f, tq, normal, fric = f * self.scale, tq * self.scale, normal * self.scale, \
-                fric * self.scale
         # On the floor: the opposite loads, the torque moved to the floor's reference point
         # (Σ x × F = τ_b + p_b × F).
         d = np.asarray(p, float) - np.asarray(pose_a[0], float)
         tq_a = -(tq + np.array([d[1] * f[2] - d[2] * f[1], d[2] * f[0] - d[0] * f[2],
                                 d[0] * f[1] - d[1] * f[0]]))
-        return FloorResult(-f, tq_a, f, tq, depth, normal, fric)
+        result = FloorResult(-f, tq_a, f, tq, depth, normal, fric)
+        if want_jacobian:
+            # Central differences inside the kernel: one call instead of 48 from Python.
+            result.jacobian, result.jacobian_velocity = floor_jacobians(
+                np.asarray(p, float), np.ascontiguousarray(r, dtype=float),
+                np.asarray(v, float), np.asarray(w, float), np.asarray(pose_a[0], float),
+                self.centres, self.radii, laws, self.anchors, self.height, fp.static, fp.dynamic, fp.stiction_velocity,
+                fp.friction_velocity, fp.presliding, fp.damping_time, *FD_STEPS)
+        return result
 
     def evaluate_reference(self, pose_a, pose_b, vel_a, vel_b) -> FloorResult:
         """The same loads from the tissue-law modules in numpy (what the kernel is tested

@@ -71,3 +71,71 @@ def floor_loads(p, r, v, w, centres, radii, laws, anchors, height, mu_s, mu_d, v
         tq[1] += a2 * ft0 - a0 * ft2
         tq[2] += a0 * fn - a1 * ft0
     return f, tq
+
+
+@njit(cache=True, fastmath=False)
+def _small_rotation(axis, angle, r):
+    # exp(angle·e_axis) @ r: a rotation about a global axis, as the batch's columns perturb.
+    c, s = math.cos(angle), math.sin(angle)
+    out = r.copy()
+    i, j = (axis + 1) % 3, (axis + 2) % 3
+    for k in range(3):
+        out[i, k] = c * r[i, k] - s * r[j, k]
+        out[j, k] = s * r[i, k] + c * r[j, k]
+    return out
+
+
+@njit(cache=True, fastmath=False)
+def _wrench_b(p, r, v, w, pa, centres, radii, laws, anchors, height, mu_s, mu_d, v_s, v_f,
+              presliding, tau, normal, friction, depth):
+    f, tq = floor_loads(p, r, v, w, centres, radii, laws, anchors, height, mu_s, mu_d, v_s,
+                        v_f, presliding, tau, normal, friction, depth)
+    d0, d1, d2 = p[0] - pa[0], p[1] - pa[1], p[2] - pa[2]
+    out = np.empty(12)
+    out[0], out[1], out[2] = -f[0], -f[1], -f[2]
+    out[3] = -(tq[0] + d1 * f[2] - d2 * f[1])
+    out[4] = -(tq[1] + d2 * f[0] - d0 * f[2])
+    out[5] = -(tq[2] + d0 * f[1] - d1 * f[0])
+    out[6], out[7], out[8] = f[0], f[1], f[2]
+    out[9], out[10], out[11] = tq[0], tq[1], tq[2]
+    return out
+
+
+@njit(cache=True, fastmath=False)
+def floor_jacobians(p, r, v, w, pa, centres, radii, laws, anchors, height, mu_s, mu_d, v_s, v_f,
+                    presliding, tau, hu, ht, hv, hw):
+    """(12, 12) pose and velocity Jacobians of the wrench (f_a, τ_a, f_b, τ_b) by central
+    differences, columns (u_A, θ_A, u_B, θ_B) and (v_A, ω_A, v_B, ω_B) as the batched coupling
+    takes them; the floor (A) is fixed, so its columns are zero."""
+    n = centres.shape[0]
+    nrm, fr, dp = np.empty(n), np.empty((n, 3)), np.empty(n)
+    jac = np.zeros((12, 12))
+    jacv = np.zeros((12, 12))
+    args = (pa, centres, radii, laws, anchors, height, mu_s, mu_d, v_s, v_f, presliding, tau,
+            nrm, fr, dp)
+    for axis in range(3):
+        for kind in range(4):
+            h = (hu, ht, hv, hw)[kind]
+            plus = np.empty(12)
+            minus = np.empty(12)
+            for sgn in range(2):
+                e = h if sgn == 0 else -h
+                pp, rr, vv, ww = p.copy(), r, v.copy(), w.copy()
+                if kind == 0:
+                    pp[axis] += e
+                elif kind == 1:
+                    rr = _small_rotation(axis, e, r)
+                elif kind == 2:
+                    vv[axis] += e
+                else:
+                    ww[axis] += e
+                out = _wrench_b(pp, rr, vv, ww, *args)
+                if sgn == 0:
+                    plus[:] = out
+                else:
+                    minus[:] = out
+            col = 6 + (3 if kind % 2 == 1 else 0) + axis
+            target = jac if kind < 2 else jacv
+            for k in range(12):
+                target[k, col] = (plus[k] - minus[k]) / (2.0 * h)
+    return jac, jacv

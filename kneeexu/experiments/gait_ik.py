@@ -13,6 +13,7 @@ stabiliser's path in forward dynamics) and each marker's residual.
 
 from __future__ import annotations
 
+import dataclasses
 import time as _time
 from dataclasses import dataclass, field
 
@@ -22,8 +23,9 @@ from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 from ..body.kinematics import coordinates, point_positions, segment_poses
-from ..body.knee_part import attach_knee, carried_poses
+from ..body.knee_part import attach_knee, carried_poses, settled_start
 from ..body.parts import body_parts, posed
+from ..errors import InputError
 from ..mbs import (DEFAULT_GRAVITY, SimulationFailed, assemble_system, build, run_dynamic,
                    solver_settings)
 from ..mbs.contact_loads import commit_contacts
@@ -31,7 +33,10 @@ from ..mbs.follower import add_follower_forces, update_follower_forces
 from ..mbs.marker_bushings import MarkerAnchors, add_marker_bushings
 from ..virtual_lab.rigid_fit import fit_rigid
 from .gait_markers import Pairing, Targets
-from .knee_system import quadriceps_forces
+from ..kinematics.grood_suntay import JointFrames
+from .knee_system import FEMUR, PATELLA, TIBIA, quadriceps_forces
+from .passive_flexion import minimum_jerk
+from .passive_flexion import run as passive_flexion_run
 
 # Weak prior [mm of marker error per rad] pulling unobserved coordinates to the build pose.
 PRIOR = 2.0
@@ -113,17 +118,25 @@ class IKResult:
     steps: int = 0
     newton_iterations: int = 0
     notes: list[str] = field(default_factory=list)
+    knee: dict = field(default_factory=dict)   # body → Grood–Suntay coordinates (rad, mm)
     sensor_data: dict = field(default_factory=dict, repr=False)
 
 
 def run(model, pairing: Pairing, targets: Targets, cfg, *, knee=None, solver=None,
-        progress=print) -> IKResult:
+        scenario=None, progress=print) -> IKResult:
     """Drive ``model`` with ``targets`` (markers in ``pairing`` order) from its first frame to
     its last at step ``cfg.step``; a failed run returns what it computed (completed False).
 
     ``knee``: the :class:`~kneeexu.knee.model.KneeModel` of an anatomical right knee (its
     contacts batched, its quadriceps holding the patella with their tone); ``solver``: the
-    scenario's solver section (Newton tolerances, ligament backend)."""
+    scenario's solver section (Newton tolerances, ligament backend); ``scenario``: with a knee,
+    the knee is first settled at the start flexion by the knee's own passive flexion run (its
+    tissue sections and solver), so the run does not start it penetrating its cartilage."""
+    open_knees = [j.name for j in model.joints if j.kind == "knee"]
+    if open_knees and knee is None:
+        raise InputError(f"the body's {', '.join(open_knees)} is the anatomical knee part, but no "
+                         "knee model was given", key="body.knees",
+                         expected="a KneeModel (describe_knee) or a spherical/hinge knee")
     t_out = targets.time[0]
     first = fit_pose(model, pairing, targets.positions[0])
     second = fit_pose(model, pairing, targets.positions[1], guess=first)
@@ -135,12 +148,17 @@ def run(model, pairing: Pairing, targets: Targets, cfg, *, knee=None, solver=Non
     if knee is not None:
         attached = attach_knee(bp, model, knee)
         kp, kv = carried_poses(attached, model, poses, vel)
-        poses, vel, bp = poses | kp, vel | kv, attached.body
+        poses, vel = poses | kp, vel | kv
+        if scenario is not None:
+            q0 = a.angles.get("knee_r", 0.0)
+            settled = settle_knee(knee, scenario, -q0, progress)
+            poses, vel = settled_start(attached, model, poses, vel, settled)
+        bp = attached.body
     parts = posed(bp.parts, poses, vel)
     mbs = exu.SystemContainer().AddSystem()
     gravity = DEFAULT_GRAVITY if cfg.gravity else (0.0, 0.0, 0.0)
     handles = build(mbs, parts, contacts=bp.contacts, gravity=gravity, assemble=False,
-                    contact_coupling="batched" if knee is not None else "loads",
+                    contact_coupling="batched",
                     ligament_backend=solver.ligament_backend if solver else "symbolic")
     quads = add_follower_forces(mbs, quadriceps_forces(knee, handles)) if knee else []
     attach = [(m.name, handles[m.segment], m.point) for m in pairing.model]
@@ -210,19 +228,51 @@ def run(model, pairing: Pairing, targets: Targets, cfg, *, knee=None, solver=Non
         v = v.copy()
         v[:, 0] += clock0
         keep[k] = v[v[:, 0] >= t_out - 1e-9]
-    return _collect(model, bp, pairing, targets, keep, first, completed, message, wall, steps,
-                    newton)
+    result = _collect(model, bp, pairing, targets, keep, first, completed, message, wall, steps,
+                      newton)
+    if knee is not None:
+        result.knee = knee_kinematics(knee, keep)
+        # The knee's Grood–Suntay flexion as the body coordinate (a hinge's sign: − flexion).
+        result.coordinates["knee_r"] = -result.knee["tibia"]["flexion"]
+    return result
 
 
-def _extrapolated(first: PoseFit, second: PoseFit, dt: float, tau) -> list[PoseFit]:
-    """Poses at times ``tau`` [s] from ``first``, every coordinate and the pelvis moving on at
-    the rate between the two fitted frames."""
+def knee_kinematics(knee, data) -> dict:
+    """Grood–Suntay coordinates of the tibia and the patella relative to the femur (frames
+    aligned at the knee's own start pose, e1 its flexion axis), at the recorded times."""
+    point, direction = (np.asarray(v, float) for v in knee.flexion_axis)
+
+    def start(name):
+        b = knee.parts.body(name)
+        return np.asarray(b.position, float), np.asarray(b.rotation, float)
+
+    def series(name):
+        return data[f"{name}/position"][:, 1:], data[f"{name}/rotation"][:, 1:].reshape(-1, 3, 3)
+
+    pf, rf = series(FEMUR)
+    out = {}
+    for body, origin in ((TIBIA, point), (PATELLA, None)):
+        if f"{body}/position" not in data:
+            continue
+        frames = JointFrames.about_flexion_axis(start(FEMUR), start(body),
+                                                start(body)[0] if origin is None else origin,
+                                                direction)
+        out[body] = frames.coordinates(pf, rf, *series(body)).as_dict()
+    return out
+
+
+def _extrapolated(first: PoseFit, second: PoseFit, dt: float, tau, lead: float) -> list[PoseFit]:
+    """Poses at times ``tau`` ∈ [−lead, 0] [s] before ``first``: the pelvis moves on at its
+    fitted velocity; joint coordinates and the pelvis rotation blend from rest at −lead to
+    their fitted rates at 0 (s = τ + τ²/(2·lead)), so the lead-in moves them by half what a
+    constant rate would (no knee driven into hyperextension by a backward extrapolation)."""
     w = Rotation.from_matrix(second.rotation @ first.rotation.T).as_rotvec() / dt
     v = (second.position - first.position) / dt
     out = []
     for x in np.atleast_1d(tau):
-        angles = {k: q + (second.angles[k] - q) / dt * x for k, q in first.angles.items()}
-        r = Rotation.from_rotvec(w * x).as_matrix() @ first.rotation
+        sx = x + x * x / (2.0 * lead)
+        angles = {k: q + (second.angles[k] - q) / dt * sx for k, q in first.angles.items()}
+        r = Rotation.from_rotvec(w * sx).as_matrix() @ first.rotation
         out.append(PoseFit(angles, r, first.position + v * x, 0.0))
     return out
 
@@ -236,7 +286,7 @@ def _with_lead_in(model, pairing, targets, first: PoseFit, second: PoseFit, lead
     if lead_in <= 0:
         return time, positions, first, second
     back = -dt * np.arange(int(np.ceil(lead_in / dt)), 0, -1)
-    fits = _extrapolated(first, second, dt, back)
+    fits = _extrapolated(first, second, dt, back, float(-back[0]))
     names = [n for n, _ in coordinates(model)]
     poses = segment_poses(model, {n: np.array([f.angles[n] for f in fits]) for n in names},
                           np.array([f.rotation for f in fits]), np.array([f.position for f in fits]))
@@ -264,4 +314,29 @@ def _collect(model, bp, pairing, targets, data, first, completed, message, wall,
     notes = [f"marker {mk} off from {a:.3f} to {b:.3f} s (gap not bridged)"
              for mk, a, b in targets.off]
     return IKResult(tk, coords, rot, pelvis[:, 1:], [m.name for m in pairing.model], res, first,
-                    completed, message, wall, steps, newton, notes, data)
+                    completed, message, wall, steps, newton, notes, sensor_data=data)
+
+
+def settle_knee(knee, scenario, flexion: float, progress=print, settle: float = 0.2,
+                ramp: float = 0.2, hold: float = 0.1) -> dict:
+    """The knee's bodies (knee frame: (R, t) each) at rest at ``flexion`` [rad, the knee's own
+    sign]: its passive flexion run settled at extension, ramped to the angle and held."""
+    from ..scenario.schema import PassiveFlexion
+
+    exp = PassiveFlexion(settle_time=settle, max_flexion=max(abs(flexion), 1e-3),
+                         cycle_time=2 * ramp)
+    sc = dataclasses.replace(scenario, experiment=exp)
+
+    def angle(t):
+        return flexion * minimum_jerk((t - settle) / ramp)
+
+    t0 = _time.perf_counter()
+    run = passive_flexion_run(knee, sc, progress=lambda s: None, angle=angle,
+                              end_time=settle + ramp + hold)
+    progress(f"knee settled at {np.degrees(flexion):.1f} deg flexion in "
+             f"{_time.perf_counter() - t0:.1f} s")
+    out = {}
+    for b in knee.parts.bodies:
+        (p, r), _ = run.system.body_state(b.name)
+        out[b.name] = (r, p)
+    return out

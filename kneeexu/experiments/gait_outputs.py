@@ -10,6 +10,7 @@ from scipy.spatial.transform import Rotation
 
 from .. import plots
 from ..io.mot import Table, write_mot
+from ..kinematics.grood_suntay import ANGLES
 from ..results import Channel, write_table
 
 SAGITTAL = ("hip_{s}_flexion", "knee_{s}", "knee_{s}_flexion", "ankle_{s}", "mtp_{s}")
@@ -65,6 +66,17 @@ def write_outputs(run_dir: Path, result, truth=None, body_mass: float | None = N
                     {f"{s} vertical": f[:, 1] for s, f in feet.items()}
                     | {f"{s} fore-aft": f[:, 0] for s, f in feet.items()},
                     xlabel="time [s]", ylabel="force [N]", title="floor force per foot (IK)")
+    if result.knee:
+        cols = [Channel("time", "s", t)]
+        for body, coords in result.knee.items():
+            for k, v in coords.items():
+                cols.append(Channel(f"{body}_{k}", "deg" if k in ANGLES else "mm", v))
+        paths["knee"] = write_table(run_dir / "knee_kinematics.csv", cols)
+        plots.panels(run_dir / "knee_kinematics.png", {
+            f"{body} {k}": {"IK": (t, np.degrees(v) if k in ANGLES else v)}
+            for body, coords in result.knee.items() for k, v in coords.items()},
+            xlabel="time [s]", ylabel="deg / mm",
+            title="anatomical knee: Grood–Suntay coordinates relative to the femur")
     groups, compare = {}, {}
     for side in ("r", "l"):
         for pattern in SAGITTAL:

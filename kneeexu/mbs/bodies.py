@@ -62,3 +62,16 @@ def assign_coordinates(mbs, handle: BodyHandle) -> None:
     """Record the global ODE2 indices of a moving body's node (valid after Assemble)."""
     if not handle.fixed:
         handle.coordinates = tuple(int(i) for i in mbs.systemData.GetNodeLTGODE2(handle.node))
+
+
+def body_state(mbs, handle: BodyHandle):
+    """((position [mm], rotation body → global), (velocity [mm/s], angular velocity [rad/s]))
+    of a body now, global (its reference pose at rest if fixed)."""
+    if handle.fixed:
+        return ((np.asarray(handle.reference_position, float),
+                 np.asarray(handle.reference_rotation, float)), (np.zeros(3), np.zeros(3)))
+    out = mbs.GetNodeOutput
+    return ((np.asarray(out(handle.node, OVT.Position)),
+             np.asarray(out(handle.node, OVT.RotationMatrix)).reshape(3, 3)),
+            (np.asarray(out(handle.node, OVT.Velocity)),
+             np.asarray(out(handle.node, OVT.AngularVelocity))))

@@ -312,6 +312,10 @@ class ContactBatch:
         j = int(np.flatnonzero(self._mesh == index)[0])
         return self._pressure[self._point_offsets[j]:self._point_offsets[j + 1]].copy()
 
+    def forget_last(self) -> None:
+        """Drop the wrench kept for the sensors: a contact's state changed (a commit)."""
+        self._last_key = None
+
     # -- Exudyn callbacks ----------------------------------------------------------------------
     def _force_function(self, mbs, t, item, q, q_t):
         # Exudyn passes lists: convert once (≈15 µs each for 700 coordinates).

@@ -35,6 +35,7 @@ import numpy as np
 from exudyn import itemInterface as eii
 
 from ..parts import MeshContactPairSpec
+from .bodies import body_state
 from .handles import BodyHandle, ContactHandle
 
 LOAD_KEYS = ("force_a", "torque_a", "force_b", "torque_b")
@@ -197,10 +198,17 @@ def finalize_contact_pair(mbs, handle: ContactHandle) -> None:
 
 
 def commit_contacts(mbs, handles) -> None:
-    """Call from the pre-step function of a model with stateful contacts (the floor)."""
+    """Call from the pre-step function of a model with stateful contacts (the floor): each
+    updates its state from the converged state (loads or batched coupling alike)."""
     for h in handles.contacts.values():
         if isinstance(h.coupling, ContactCoupling):
             h.coupling.commit(mbs)
+            continue
+        commit = getattr(h.coupling.contact, "commit", None)
+        if commit is not None:
+            pose, vel = body_state(mbs, handles[h.spec.body_b])
+            commit(pose, vel)
+            h.coupling.batch.forget_last()   # its cached wrench predates the commit
 
 
 def add_contact_sensors(mbs, handle: ContactHandle) -> None:

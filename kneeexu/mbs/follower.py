@@ -12,21 +12,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-import exudyn as exu
 import numpy as np
 from exudyn import itemInterface as eii
 
+from .bodies import body_state
 from .handles import BodyHandle
-
-OVT = exu.OutputVariableType
-
-
-def body_pose(mbs, h: BodyHandle):
-    """(position [mm], rotation body → global) of a body now (its reference if fixed)."""
-    if h.fixed:
-        return np.asarray(h.reference_position, float), np.asarray(h.reference_rotation, float)
-    return (np.asarray(mbs.GetNodeOutput(h.node, OVT.Position)),
-            np.asarray(mbs.GetNodeOutput(h.node, OVT.RotationMatrix)).reshape(3, 3))
 
 
 @dataclass
@@ -55,7 +45,7 @@ def add_follower_forces(mbs, forces: list[FollowerForce]) -> list[FollowerForce]
 def update_follower_forces(mbs, forces: list[FollowerForce], scale: float = 1.0) -> None:
     """Set every force's direction from the current poses, its magnitude × ``scale``."""
     for f in forces:
-        p, r = body_pose(mbs, f.on)
-        q, s = body_pose(mbs, f.towards)
+        (p, r), _ = body_state(mbs, f.on)
+        (q, s), _ = body_state(mbs, f.towards)
         d = (q + s @ f.origin) - (p + r @ f.point)
         mbs.SetLoadParameter(f.load, "loadVector", (scale * f.force / np.linalg.norm(d)) * d)

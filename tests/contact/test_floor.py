@@ -20,7 +20,7 @@ RADIUS = 10.0
 CORNERS = np.array([[x, -20.0, z] for x in (-50.0, 50.0) for z in (-25.0, 25.0)])
 
 
-def _run(push: float, end: float = 0.6):
+def _run(push: float, end: float = 0.6, coupling: str = "loads"):
     """The block dropped 0.05 mm onto the floor, pushed along +x by ``push`` [N] from 0.2 s."""
     contact = FloorContact(CORNERS, RADIUS, FOOT_GROUND)
     # Start at the static penetration so the run settles fast.
@@ -32,7 +32,8 @@ def _run(push: float, end: float = 0.6):
                       contact_pairs=(MeshContactPairSpec("ground", "floor", "floor", "block"),))
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
-    handles = build(mbs, parts, contacts={"floor": contact}, assemble=False)
+    handles = build(mbs, parts, contacts={"floor": contact}, assemble=False,
+                    contact_coupling=coupling)
     block = handles["block"]
     mbs.AddLoad(eii.LoadForceVector(markerNumber=block.marker, bodyFixed=False,
                                     loadVectorUserFunction=lambda mbs, t, v: [
@@ -58,9 +59,10 @@ def test_the_block_carries_its_weight():
     assert np.all(contact.committed.normal > 0) and np.ptp(contact.committed.normal) < 1e-3 * WEIGHT
 
 
-def test_the_block_sticks_below_the_friction_limit():
+@pytest.mark.parametrize("coupling", ["loads", "batched"])
+def test_the_block_sticks_below_the_friction_limit(coupling):
     push = 0.5 * presliding_friction.SOURCE.static * WEIGHT
-    data, _ = _run(push, end=0.8)
+    data, _ = _run(push, end=0.8, coupling=coupling)
     x = data["block/position"]
 
     def at(t):
@@ -73,9 +75,10 @@ def test_the_block_sticks_below_the_friction_limit():
     assert _force(data, 0.79)[0] == pytest.approx(-push, rel=1e-3)
 
 
-def test_the_block_slides_above_it_with_the_dynamic_coefficient():
+@pytest.mark.parametrize("coupling", ["loads", "batched"])
+def test_the_block_slides_above_it_with_the_dynamic_coefficient(coupling):
     push = 1.0 * WEIGHT
-    data, _ = _run(push, end=0.8)
+    data, _ = _run(push, end=0.8, coupling=coupling)
     v = data["block/velocity"]
     fast = v[:, 1] > presliding_friction.SOURCE.friction_velocity
     assert fast.any(), "the block should pass the friction transition velocity"
@@ -97,3 +100,22 @@ def test_the_compiled_loads_are_the_tissue_laws():
         b = contact.evaluate_reference((np.zeros(3), np.eye(3)), pose, None, vel)
         for key in ("force_b", "torque_b", "normal", "friction"):
             np.testing.assert_allclose(getattr(a, key), getattr(b, key), rtol=1e-10, atol=1e-9)
+
+
+def test_the_compiled_jacobians_are_the_batched_couplings_differences():
+    from kneeexu.mbs.contact_batch import numerical_wrench_jacobians
+
+    rng = np.random.default_rng(8)
+    contact = FloorContact(CORNERS, RADIUS, FOOT_GROUND)
+    contact.anchors[:] = [[-50.3, 0, -25.2], [-49.8, 0, 24.9], [50.1, 0, -25.0], [50.2, 0, 25.3]]
+    for _ in range(10):
+        r = Rotation.from_rotvec(rng.normal(scale=0.02, size=3)).as_matrix()
+        p, v, w = (np.array([0.1, 29.0, 0.2]) + rng.normal(scale=0.2, size=3),
+                   rng.normal(scale=50.0, size=3), rng.normal(scale=0.5, size=3))
+        res = contact.evaluate((np.zeros(3), np.eye(3)), (p, r), (np.zeros(3), np.zeros(3)),
+                               (v, w), True)
+        jac, jacv = numerical_wrench_jacobians(contact, np.zeros(3), np.eye(3), p, r,
+                                               np.zeros(3), np.zeros(3), v, w)
+        np.testing.assert_allclose(res.jacobian[:, 6:], jac[:, 6:], rtol=1e-5, atol=1e-3)
+        np.testing.assert_allclose(res.jacobian_velocity[:, 6:], jacv[:, 6:], rtol=1e-5,
+                                   atol=1e-5)

@@ -13,7 +13,7 @@ from kneeexu.errors import InputError
 from kneeexu.experiments import gait_ik, gait_markers
 from kneeexu.io.markers import MarkerData
 
-SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "gait_ik.yaml"
+SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "gait_ik_hinge.yaml"
 
 
 def _setup(tmp_path, **experiment):

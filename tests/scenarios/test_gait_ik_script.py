@@ -12,6 +12,7 @@ def test_script_writes_outputs(tmp_path):
     for name in ("scenario.resolved.yaml", "joint_angles.mot", "marker_residuals.csv",
                  "stabiliser_path.csv", "foot_forces.csv", "joint_angles.png",
                  "marker_residuals.png", "foot_forces.png", "summary.md",
+                 "knee_kinematics.csv", "knee_kinematics.png",
                  "lab/normative_walk.trc", "lab/normative_walk.c3d"):
         assert (run / name).is_file(), name
     angles = read_mot(run / "joint_angles.mot")
@@ -22,3 +23,7 @@ def test_script_writes_outputs(tmp_path):
     worst = max(np.nanmax(v) for k, (u, v) in res.items() if k != "time")
     assert worst < 15.0
     assert "completed" in (run / "summary.md").read_text()
+    # The anatomical knee inside the body flexes as the walk's knee does (Grood–Suntay).
+    knee = read_table(run / "knee_kinematics.csv")
+    unit, flexion = knee["tibia_flexion"]
+    assert unit == "deg" and 3.0 < flexion.max() < 25.0
