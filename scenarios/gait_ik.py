@@ -17,8 +17,7 @@ import time
 from pathlib import Path
 
 from kneeexu import study
-from kneeexu.body import describe_body
-from kneeexu.body.markers import marker_set
+from kneeexu.body import describe_body, model_markers
 from kneeexu.errors import InputError
 from kneeexu.experiments import gait_ik, gait_markers, gait_outputs
 from kneeexu.knee import describe_knee
@@ -35,7 +34,7 @@ def main(path: Path = HERE / "gait_ik.yaml", run: str | None = None,
                          file=path, key="body / experiment.kind")
     cfg = sc.experiment
     model = describe_body(sc.body, name=sc.name)
-    localizers = marker_set(model)
+    localizers = model_markers(model)
     truth = None
     if cfg.trial is None:
         filmed = gait_markers.film_normative_walk(model, localizers, cfg, run_dir / "lab")
@@ -52,7 +51,7 @@ def main(path: Path = HERE / "gait_ik.yaml", run: str | None = None,
     progress(f"{len(pairing.model)} markers driven; "
              f"{len(targets.off)} span(s) switched off; trial markers unused: "
              f"{', '.join(pairing.unmatched_trial) or 'none'}")
-    knee = describe_knee(sc) if sc.body.knees.right == "anatomical" else None
+    knee = describe_knee(sc) if any(j.kind == "knee" for j in model.joints) else None
     result = gait_ik.run(model, pairing, targets, cfg, knee=knee, solver=sc.solver,
                          scenario=sc, progress=progress)
     out = gait_outputs.write_outputs(run_dir, result, truth, body_mass=sc.body.mass)

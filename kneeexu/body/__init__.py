@@ -13,8 +13,29 @@ from .model import BodyModel, Bushing, Joint, Regression, Segment, Site
 
 def describe_body(body, name: str = "body") -> BodyModel:
     """The body of a validated ``body:`` section (:class:`kneeexu.scenario.body_schema.Body`)."""
+    if body.model == "osim":
+        from ..errors import InputError
+        from ..io.osim import read_marker_set, read_osim
+        from .from_osim import describe_osim
+
+        if body.osim is None:
+            raise InputError("body.model osim needs the model file", key="body.osim",
+                             expected="a .osim path (shared:<path> for the shared data)")
+        markers = read_marker_set(body.marker_set) if body.marker_set else None
+        return describe_osim(read_osim(body.osim), stiffness=body.joints.stiffness,
+                             damping=body.joints.damping, name=name, markers=markers)
     return describe_anthropometric(body, name=name)
 
 
+def model_markers(model: BodyModel):
+    """The model's markers as localizers: an OpenSim body's own (its ``marker:`` sites), else
+    the anthropometric body's Plug-in Gait set."""
+    from .markers import marker_set, markers_from_sites
+
+    if any(k.startswith("marker:") for k in model.sites):
+        return markers_from_sites(model)
+    return marker_set(model)
+
+
 __all__ = ["BodyModel", "Bushing", "Joint", "Regression", "Segment", "Site", "describe_body",
-           "mass_report"]
+           "mass_report", "model_markers"]

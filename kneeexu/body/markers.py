@@ -64,3 +64,13 @@ def marker_set(model: BodyModel) -> list[Localizer]:
         + H * np.array([-0.025, 0.0, 0.0]))
     return [Localizer(f"{name}_markers", name, {k: tuple(v) for k, v in pts.items()})
             for name, pts in placed.items()]
+
+
+def markers_from_sites(model: BodyModel) -> list[Localizer]:
+    """A model's ``marker:<name>`` sites (an OpenSim model's markers) as one
+    :class:`Localizer` per segment."""
+    placed: dict[str, dict] = {}
+    for key, site in model.sites.items():
+        if key.startswith("marker:"):
+            placed.setdefault(site.segment, {})[key[len("marker:"):]] = site.point
+    return [Localizer(f"{name}_markers", name, pts) for name, pts in placed.items()]

@@ -64,6 +64,9 @@ class Joint:
     stiffness: float = 0.0
     damping: float = 0.0
     actuated: bool = True
+    # Names of its revolutes' coordinates (an OpenSim model's: hip_flexion_r, ...); empty: the
+    # joint's name with the axis names (see revolute_names).
+    coordinate_names: tuple[str, ...] = ()
 
     @property
     def axis_matrix(self) -> np.ndarray:
@@ -78,6 +81,8 @@ def revolute_names(joint: "Joint") -> tuple[str, ...]:
     """The revolutes a joint is built from, in axis order: ``<joint>_flexion``, ``_adduction``,
     ``_rotation`` for a spherical joint (axes z, x, y), the joint's name for a revolute, none for
     the anatomical knee (its part has its own coordinates)."""
+    if joint.coordinate_names:
+        return tuple(joint.coordinate_names)
     if joint.kind == "spherical":
         return tuple(f"{joint.name}_{a}" for a in SPHERICAL_AXIS_NAMES)
     return (joint.name,) if joint.kind == "revolute" else ()

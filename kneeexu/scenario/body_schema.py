@@ -8,7 +8,8 @@ ours, and :mod:`kneeexu.body.anthropometric` says why.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from pathlib import Path
+from typing import Literal, Optional
 
 _DEG = 0.017453292519943295
 
@@ -70,9 +71,14 @@ class Knees:
 @dataclass(frozen=True)
 class Body:
     """A whole body. ``model: anthropometric`` builds it from height, mass and sex by the de Leva
-    1996 regression, with ellipsoids and the source's mean-density rule."""
+    1996 regression, with ellipsoids and the source's mean-density rule; ``model: osim`` reads
+    an OpenSim model (``osim:``)."""
 
-    model: Literal["anthropometric"] = "anthropometric"
+    model: Literal["anthropometric", "osim"] = "anthropometric"
+    # model: osim — the OpenSim model and, optionally, a marker set file to use instead of its
+    # own markers (height, mass, sex, toe, skin, proportions and knees are then not used).
+    osim: Optional[Path] = field(default=None, metadata={"exists": True})
+    marker_set: Optional[Path] = field(default=None, metadata={"exists": True})
     height: float = field(default=1595.0, metadata=_q("mm", positive=True))
     mass: float = field(default=0.059, metadata=_q("t", positive=True))
     sex: Literal["female", "male"] = "female"

@@ -7,7 +7,8 @@ Rules, from dataclass field types and metadata:
   (mm, t, s, N), a string ``"0.5 N*s/mm"`` is converted; a unit of another dimension is an error;
 - ``metadata={"positive": True}`` / ``{"nonnegative": True}`` / ``{"range": (lo, hi)}`` bound it;
 - ``metadata={"exists": True}`` on a ``Path`` resolves it against the scenario file's folder and
-  requires the file to exist;
+  requires the file to exist; ``shared:<path>`` is a file in the shared measurements folder
+  (``../shared/data`` or ``$KNEEEXU_SHARED_DATA``);
 - a field typed with a :class:`LawChoice` subclass is a tagged block: ``law: <name>`` picks the
   parameter dataclass from the family's registry; an unknown name lists the known ones.
 
@@ -25,7 +26,10 @@ from typing import Any, Literal
 
 
 from ..errors import InputError
+from ..paths import shared_data_dir
 from ..units import parse_quantity
+
+SHARED_PREFIX = "shared:"
 
 # --------------------------------------------------------------------------- validation engine
 class LawChoice:
@@ -162,8 +166,11 @@ def _convert(tp, raw: Any, meta: dict, ctx: Context, key: str):
     if tp is Path:
         if not isinstance(raw, str):
             _fail(ctx, key, "wrong type", "a file path (string)", raw)
-        p = Path(raw).expanduser()
-        p = p if p.is_absolute() else (ctx.file_for(key).parent / p)
+        if raw.startswith(SHARED_PREFIX):   # the public measurements folder (kneeexu.paths)
+            p = shared_data_dir() / raw[len(SHARED_PREFIX):]
+        else:
+            p = Path(raw).expanduser()
+            p = p if p.is_absolute() else (ctx.file_for(key).parent / p)
         p = p.resolve()
         if meta.get("exists") and not p.exists():
             _fail(ctx, key, f"file not found: {p}", "an existing file (relative paths start at the "

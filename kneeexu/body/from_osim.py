@@ -1,0 +1,165 @@
+"""A body from an OpenSim model: its bodies' masses, centres of mass and inertias, its joints'
+centres and rotation axes, and markers (the model's own or a marker set file), as a
+:class:`~.model.BodyModel` that the builder and the IK use like the anthropometric body.
+
+Build pose: every coordinate at its default value. Segment frames are parallel to the global
+frame there (as everywhere in :mod:`.model`), so each OpenSim body's centre of mass, inertia and
+markers are turned from its own frame into global axes; their origins are the OpenSim body
+origins. Joints: each CustomJoint's rotational axes that a coordinate drives one to one become
+revolutes about those axes through the joint centre, named after the coordinates (three make a
+spherical joint, as the source builds it; one a revolute). What this leaves out is listed in
+the notes: translations a coordinate drives through a spline (gait2354's knee: the tibia's
+rolling translation) are frozen at the build pose, so such a knee is a hinge; joints of other
+types are refused. The root (the child of the ground joint) is free.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ..errors import InputError
+from ..io.osim import OsimModel, rotation_xyz
+from .ellipsoid import Ellipsoid, from_gyration
+from .model import BodyModel, Joint, Segment, Site
+
+_GROUND = "ground"
+
+
+def _axis_value(ax, q: float) -> float:
+    f = ax.function
+    if f.supported:
+        return f.value(q)
+    if f.x is not None and f.y is not None and len(f.x) >= 2:
+        # OpenSim's SimmSpline is a natural cubic spline through its knots.
+        return float(CubicSpline(f.x, f.y, bc_type="natural")(q))
+    raise InputError(f"transform axis '{ax.name}' has a function kneeexu cannot evaluate",
+                     expected="Constant, LinearFunction or a spline with knots", got=f.type)
+
+
+def _joint_motion(joint, values: dict):
+    """(R, t) of the child frame in the parent frame at ``values`` (OpenSim's order: rotations
+    about successively rotated axes, translations along parent-frame axes)."""
+    rot, trans = np.eye(3), np.zeros(3)
+    for ax in joint.spatial_transform:
+        q = values[ax.coordinates[0]] if ax.coordinates else 0.0
+        v = _axis_value(ax, q)
+        a = np.asarray(ax.axis, float) / np.linalg.norm(ax.axis)
+        if ax.is_rotation:
+            k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+            rot = rot @ (np.eye(3) + np.sin(v) * k + (1 - np.cos(v)) * (k @ k))
+        else:
+            trans = trans + v * a
+    return rot, trans
+
+
+def _ellipsoid(mass: float, inertia: np.ndarray) -> Ellipsoid:
+    k = np.sqrt(np.maximum(np.linalg.eigvalsh(inertia), 1e-12) / mass)
+    try:
+        return from_gyration(k)
+    except InputError:   # a thin or lumped body: a sphere of its mean radius of gyration
+        return Ellipsoid((float(np.sqrt(2.5) * k.mean()),) * 3)
+
+
+def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: str | None = None,
+                  markers: dict | None = None) -> BodyModel:
+    """The body of ``model``; joint springs ``stiffness`` [N·mm/rad] and ``damping``
+    [N·mm·s/rad] on every revolute (the source's); ``markers``: a marker set (name →
+    :class:`~kneeexu.io.osim.Marker`) instead of the model's own."""
+    values = {c.name: c.default_value for c in model.coordinates.values()}
+    children: dict[str, list] = {}
+    root_joint = None
+    for j in model.joints.values():
+        if j.parent.body == _GROUND:
+            if root_joint is not None:
+                raise InputError("the model has more than one joint to the ground",
+                                 file=model.file, expected="one free root body")
+            root_joint = j
+        else:
+            children.setdefault(j.parent.body, []).append(j)
+    if root_joint is None:
+        raise InputError("the model has no joint to the ground", file=model.file)
+    root = root_joint.child.body
+    notes = [f"body from {model.file}: build pose at the coordinates' defaults"]
+    # Global pose of every body frame at the build pose.
+    pose: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+
+    def place(joint, parent_pose):
+        rp, tp = parent_pose
+        r_off, t_off = rotation_xyz(joint.parent.orientation), np.asarray(joint.parent.translation)
+        rc, tc = rotation_xyz(joint.child.orientation), np.asarray(joint.child.translation)
+        rj, tj = _joint_motion(joint, values)
+        r_frame, t_frame = rp @ r_off, tp + rp @ t_off          # the joint's parent frame
+        r_child = r_frame @ rj @ rc.T
+        t_child = t_frame + r_frame @ (tj - rj @ rc.T @ tc)
+        return (r_frame, t_frame), (r_child, t_child)
+
+    _, pose[root] = place(root_joint, (np.eye(3), np.zeros(3)))
+    joints: list[Joint] = []
+    todo = [root]
+    while todo:
+        parent = todo.pop(0)
+        for j in children.get(parent, []):
+            if j.type != "CustomJoint" and j.type != "WeldJoint":
+                raise InputError(f"joint '{j.name}' is a {j.type}", file=model.file,
+                                 expected="CustomJoint or WeldJoint")
+            (r_frame, t_frame), pose[j.child.body] = place(j, pose[parent])
+            rot = [ax for ax in j.spatial_transform if ax.is_rotation and ax.coordinates]
+            trans = [ax for ax in j.spatial_transform if not ax.is_rotation and ax.coordinates]
+            for ax in rot:
+                if not (ax.function.supported and ax.function.slope == 1.0
+                        and ax.function.intercept == 0.0):
+                    raise InputError(f"joint '{j.name}' axis '{ax.name}' is not driven one to one "
+                                     "by its coordinate", file=model.file,
+                                     expected="rotation = coordinate")
+            if trans:
+                notes.append(f"{j.name}: translation(s) {', '.join(a.name for a in trans)} "
+                             f"({', '.join(a.function.type for a in trans)} of "
+                             f"{', '.join(a.coordinates[0] for a in trans)}) frozen at the build "
+                             "pose: a hinge")
+            axes = [tuple(r_frame @ (np.asarray(ax.axis) / np.linalg.norm(ax.axis))) for ax in rot]
+            coords = tuple(ax.coordinates[0] for ax in rot)
+            kind = {3: "spherical", 1: "revolute"}.get(len(rot))
+            if kind is None:
+                raise InputError(f"joint '{j.name}' has {len(rot)} rotational coordinates",
+                                 file=model.file, expected="1 or 3")
+            if kind == "revolute":
+                x = np.cross(axes[0], (0.0, 1.0, 0.0) if abs(axes[0][1]) < 0.9 else (1.0, 0, 0))
+                x = x / np.linalg.norm(x)
+                axes = [axes[0], tuple(x), tuple(np.cross(axes[0], x))]
+            joints.append(Joint(j.name, kind, parent, j.child.body, tuple(t_frame), tuple(axes),
+                                stiffness=stiffness, damping=damping, coordinate_names=coords))
+            todo.append(j.child.body)
+    segments = {}
+    for bname, (r, t) in pose.items():
+        b = model.bodies[bname]
+        inertia = r @ np.asarray(b.inertia) @ r.T
+        segments[bname] = Segment(bname, tuple(t), float(b.mass),
+                                  tuple(r @ np.asarray(b.mass_center)),
+                                  tuple(map(tuple, inertia)), _ellipsoid(b.mass, inertia))
+    missing = sorted(set(model.bodies) - set(segments))
+    if missing:
+        raise InputError(f"bodies not reached from the ground: {', '.join(missing)}",
+                         file=model.file)
+    sites = {}
+    for m in (markers if markers is not None else model.markers).values():
+        if m.body not in pose:
+            raise InputError(f"marker '{m.name}' is on '{m.body}', which the model lacks",
+                             file=model.file, expected="one of " + ", ".join(pose))
+        r, _ = pose[m.body]
+        sites[f"marker:{m.name}"] = Site(m.body, tuple(r @ np.asarray(m.location)))
+    notes.append(f"{len(segments)} bodies, {len(joints)} joints, "
+                 f"{sum(s.mass for s in segments.values()) * 1e3:.2f} kg")
+    return BodyModel(name or model.name, root, segments, tuple(joints), sites=sites,
+                     notes=tuple(notes))
+
+
+def root_pose(model: OsimModel, values: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(R, t [mm]) of the root body at coordinate ``values`` (internal units; missing ones at
+    their defaults): the ground joint's motion, e.g. from an IK .mot's pelvis coordinates."""
+    q = {c.name: c.default_value for c in model.coordinates.values()} | dict(values)
+    joint = next(j for j in model.joints.values() if j.parent.body == _GROUND)
+    r_off, t_off = rotation_xyz(joint.parent.orientation), np.asarray(joint.parent.translation)
+    rc, tc = rotation_xyz(joint.child.orientation), np.asarray(joint.child.translation)
+    rj, tj = _joint_motion(joint, q)
+    return r_off @ rj @ rc.T, t_off + r_off @ (tj - rj @ rc.T @ tc)

@@ -1,0 +1,28 @@
+# OpenSim's walking example (subject01, 72.6 kg, 1.803 m; ../shared/data/opensim_subject01) on
+# the generic gait2354 body read from its .osim (its knee a hinge: the model's spline
+# translations are frozen): the case for comparing IK alone with OpenSim's
+# (benchmarks/gait_ik.py). Floor contact off (the .osim feet have no skin model here, and
+# OpenSim's IK has none); the time span is that of OpenSim's IK setup for this trial.
+name: gait_ik_subject01
+description: subject01 walk1, gait2354 with its Scale marker set, marker bushings as the source.
+body:
+  model: osim
+  osim: shared:opensim_subject01/gait2354_simbody.osim
+  marker_set: shared:opensim_subject01/gait2354_Scale_MarkerSet.xml
+experiment:
+  kind: gait_ik
+  trial: shared:opensim_subject01/subject01_walk1.trc
+  start_time: 0.4 s
+  end_time: 1.6 s
+  floor: false
+  marker_map:
+    # Static-trial markers the walking trial lacks; trial markers on the arms and head, which
+    # gait2354 does not have.
+    unused: [R.Knee.Lat, R.Knee.Med, L.Knee.Lat, L.Knee.Med, R.Ankle.Lat, R.Ankle.Med,
+             L.Ankle.Lat, L.Ankle.Med]
+    ignore: [R.Bicep, L.Bicep, R.Elbow, L.Elbow, R.Wrist.Lat, R.Wrist.Med, L.Wrist.Lat,
+             L.Wrist.Med, R.Temple, L.Temple]
+  marker_stiffness: 10 N/mm
+  marker_damping: 1 N*s/mm
+  lowpass: 6 Hz
+  step: 1 ms

@@ -1,0 +1,77 @@
+"""The body read from gait2354: forward kinematics against OpenSim's own (the pip package)."""
+
+import numpy as np
+import pytest
+
+from kneeexu.body.from_osim import describe_osim, root_pose
+from kneeexu.body.kinematics import point_positions, segment_poses
+from kneeexu.body.markers import markers_from_sites
+from kneeexu.errors import InputError
+from kneeexu.io.osim import read_marker_set, read_osim
+
+pytestmark = [pytest.mark.shared_data]
+
+
+@pytest.fixture(scope="module")
+def gait2354(shared_data):
+    d = shared_data / "opensim_subject01"
+    osim = read_osim(d / "gait2354_simbody.osim")
+    markers = read_marker_set(d / "gait2354_Scale_MarkerSet.xml")
+    return d, osim, markers, describe_osim(osim, stiffness=1.0, damping=0.0, markers=markers)
+
+
+def test_masses_joints_and_markers_come_from_the_model(gait2354):
+    _, osim, markers, body = gait2354
+    assert body.mass == pytest.approx(sum(b.mass for b in osim.bodies.values()))
+    assert body.root == "pelvis" and len(body.segments) == 12
+    hip = next(j for j in body.joints if j.name == "hip_r")
+    assert hip.kind == "spherical"
+    assert hip.coordinate_names == ("hip_flexion_r", "hip_adduction_r", "hip_rotation_r")
+    assert sum(len(loc.names) for loc in markers_from_sites(body)) == len(markers)
+    assert any("knee_r" in n and "hinge" in n for n in body.notes)
+
+
+@pytest.mark.peer
+def test_forward_kinematics_matches_opensims(gait2354):
+    opensim = pytest.importorskip("opensim")
+    d, osim, markers, body = gait2354
+    model = opensim.Model(str(d / "gait2354_simbody.osim"))
+    ms = opensim.MarkerSet(str(d / "gait2354_Scale_MarkerSet.xml"))
+    for i in range(ms.getSize()):
+        model.addMarker(ms.get(i).clone())
+    state = model.initSystem()
+    rng = np.random.default_rng(2)
+    names = [c.name for c in osim.coordinates.values()]
+    for _ in range(3):
+        q = {n: float(rng.uniform(-0.5, 0.5)) for n in names}
+        q.update(pelvis_tx=rng.uniform(-500, 500), pelvis_ty=900.0, pelvis_tz=rng.uniform(-50, 50))
+        # The knees at 0: there the gait2354 knee's spline translations are the build pose's.
+        q["knee_angle_r"] = q["knee_angle_l"] = 0.0
+        for n in names:
+            c = model.getCoordinateSet().get(n)
+            c.setValue(state, q[n] / 1000.0 if n in ("pelvis_tx", "pelvis_ty", "pelvis_tz")
+                       else q[n], False)
+        model.assemble(state)
+        model.realizePosition(state)
+        r, t = root_pose(osim, q)
+        angles = {n: np.array([q[n]]) for n in names if not n.startswith("pelvis")}
+        poses = segment_poses(body, angles, r[None], t[None])
+        for loc in markers_from_sites(body):
+            for name in loc.names:
+                ours = point_positions(poses, loc.body, loc.markers[name])[0]
+                p = model.getMarkerSet().get(name).getLocationInGround(state)
+                theirs = 1000.0 * np.array([p.get(0), p.get(1), p.get(2)])
+                # Below the knee the spline translations at 0 enter: SimmSpline's end
+                # conditions differ from a natural spline's by about a micrometre.
+                below = loc.body.startswith(("tibia", "talus", "calcn", "toes"))
+                np.testing.assert_allclose(ours, theirs, atol=1e-2 if below else 1e-6,
+                                           err_msg=name)
+
+
+def test_a_marker_on_a_missing_body_is_named(gait2354):
+    _, osim, markers, _ = gait2354
+    bad = dict(markers)
+    m = bad["R.Heel"]
+    bad["R.Heel"] = type(m)(m.name, "hand_r", m.location, m.frame)
+    with pytest.raises(InputError, match="R.Heel.*hand_r"):
+        describe_osim(osim, stiffness=1.0, damping=0.0, markers=bad)
