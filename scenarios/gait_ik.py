@@ -18,6 +18,7 @@ from pathlib import Path
 
 from kneeexu import study
 from kneeexu.body import describe_body, model_markers
+from kneeexu.body.scale import scale_to_static
 from kneeexu.errors import InputError
 from kneeexu.experiments import gait_ik, gait_markers, gait_outputs
 from kneeexu.knee import describe_knee
@@ -35,6 +36,14 @@ def main(path: Path = HERE / "gait_ik.yaml", run: str | None = None,
     cfg = sc.experiment
     model = describe_body(sc.body, name=sc.name)
     localizers = model_markers(model)
+    if cfg.static is not None:
+        static = gait_markers.static_positions(gait_markers.read_markers(cfg.static),
+                                               cfg.marker_map)
+        fit = scale_to_static(model, localizers, static, cfg.subject_mass, file=cfg.static)
+        model, localizers = fit.body, fit.localizers
+        progress(f"scaled to {cfg.static.name}: marker RMS {fit.rms:.1f} mm before moving "
+                 f"the markers; factors " + ", ".join(f"{k} {v:.3f}"
+                                                      for k, v in fit.factors.items()))
     truth = None
     if cfg.trial is None:
         filmed = gait_markers.film_normative_walk(model, localizers, cfg, run_dir / "lab")

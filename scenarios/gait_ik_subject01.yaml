@@ -12,6 +12,8 @@ body:
 experiment:
   kind: gait_ik
   trial: shared:opensim_subject01/subject01_walk1.trc
+  static: shared:opensim_subject01/subject01_static.trc
+  subject_mass: 72.6 kg
   start_time: 0.4 s
   end_time: 1.6 s
   floor: false

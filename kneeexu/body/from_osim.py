@@ -85,6 +85,10 @@ def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: s
     pose: dict[str, tuple[np.ndarray, np.ndarray]] = {}
 
     def place(joint, parent_pose):
+        """(the joint's parent frame, moved to its centre), (the child body's frame), global.
+        A CustomJoint turns its child about the translated origin: the centre is the parent
+        frame's origin plus the joint's translation (gait2354's knee: a spline of the angle,
+        0.4 m down from the femur's origin at the hip)."""
         rp, tp = parent_pose
         r_off, t_off = rotation_xyz(joint.parent.orientation), np.asarray(joint.parent.translation)
         rc, tc = rotation_xyz(joint.child.orientation), np.asarray(joint.child.translation)
@@ -92,7 +96,7 @@ def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: s
         r_frame, t_frame = rp @ r_off, tp + rp @ t_off          # the joint's parent frame
         r_child = r_frame @ rj @ rc.T
         t_child = t_frame + r_frame @ (tj - rj @ rc.T @ tc)
-        return (r_frame, t_frame), (r_child, t_child)
+        return (r_frame, t_frame + r_frame @ tj), (r_child, t_child)
 
     _, pose[root] = place(root_joint, (np.eye(3), np.zeros(3)))
     joints: list[Joint] = []

@@ -72,9 +72,10 @@ def body_parts(model: BodyModel, *, floor: bool = True, friction=SOURCE_FRICTION
         axes = j.axis_matrix
         kw = dict(stiffness=j.stiffness, damping=j.damping, actuated=j.actuated)
         if j.kind == "revolute":
+            (nm,) = revolute_names(j)
             revolutes.append(RevoluteSpec.about_global_axis(
-                j.name, bodies[j.parent], bodies[j.child], j.position, axes[:, 0], **kw))
-            names[j.name] = (j.name,)
+                nm, bodies[j.parent], bodies[j.child], j.position, axes[:, 0], **kw))
+            names[j.name] = (nm,)
         elif j.kind == "spherical":
             chain = [bodies[j.parent], _dummy(f"{j.name}_dummy1", j.position),
                      _dummy(f"{j.name}_dummy2", j.position), bodies[j.child]]

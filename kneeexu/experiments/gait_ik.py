@@ -78,7 +78,7 @@ def fit_pose(model, pairing: Pairing, observed, guess: PoseFit | None = None) ->
         model_pts = np.array([point_positions(poses, s, p)[0] for s, p in zip(segs, pts)])
         return np.concatenate([(model_pts - observed)[seen].ravel(), PRIOR * x[6:]])
 
-    sol = least_squares(residual, x0, method="lm", x_scale="jac", max_nfev=400 * len(x0))
+    sol = least_squares(residual, x0, method="dogbox", x_scale="jac", max_nfev=400 * len(x0))
     r, t, q = unpack(sol.x)
     err = sol.fun[:3 * int(seen.sum())].reshape(-1, 3)
     return PoseFit({k: float(v[0]) for k, v in q.items()}, r[0], t[0],

@@ -148,3 +148,15 @@ def film_normative_walk(model, localizers, cfg, out_dir: Path) -> VirtualGait:
     rec = record(walk.time, {k: v for k, v in poses.items() if k in used}, localizers,
                  rate=lab.rate, realism=realism, out_dir=out_dir, stem="normative_walk")
     return VirtualGait(walk, poses, rec)
+
+
+def static_positions(data: MarkerData, marker_map) -> dict:
+    """Mean position [mm] of every marker of a static trial, keyed by the model's names (the
+    map's aliases read backwards); a marker never seen is left out."""
+    back = {v: k for k, v in dict(marker_map.aliases).items()}
+    out = {}
+    for j, name in enumerate(data.names):
+        seen = np.all(np.isfinite(data.positions[:, j]), axis=1)
+        if seen.any():
+            out[back.get(name, name)] = data.positions[seen, j].mean(axis=0)
+    return out

@@ -55,6 +55,11 @@ class GaitIK:
     Butterworth cutoff for the markers (none: unfiltered)."""
 
     trial: Optional[Path] = field(default=None, metadata={"exists": True})
+    # A standing static trial (TRC/C3D): the scale step fits segment scale factors and moves
+    # the model's markers to it before the IK (kneeexu.body.scale); none: no scaling.
+    static: Optional[Path] = field(default=None, metadata={"exists": True})
+    # The subject's mass: the scaled segments' masses are scaled to it (none: the model's × s³).
+    subject_mass: Optional[float] = field(default=None, metadata=_q("t", positive=True))
     walk: NormativeWalk = field(default_factory=NormativeWalk)
     lab: VirtualLab = field(default_factory=VirtualLab)
     marker_map: MarkerMap = field(default_factory=MarkerMap)

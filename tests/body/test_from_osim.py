@@ -45,8 +45,9 @@ def test_forward_kinematics_matches_opensims(gait2354):
     for _ in range(3):
         q = {n: float(rng.uniform(-0.5, 0.5)) for n in names}
         q.update(pelvis_tx=rng.uniform(-500, 500), pelvis_ty=900.0, pelvis_tz=rng.uniform(-50, 50))
-        # The knees at 0: there the gait2354 knee's spline translations are the build pose's.
-        q["knee_angle_r"] = q["knee_angle_l"] = 0.0
+        # The knees at small angles: the gait2354 knee's spline translations (frozen at the
+        # build pose here) move the tibia by well under a millimetre for |angle| < 0.1 rad.
+        q["knee_angle_r"], q["knee_angle_l"] = -0.1, -0.05
         for n in names:
             c = model.getCoordinateSet().get(n)
             c.setValue(state, q[n] / 1000.0 if n in ("pelvis_tx", "pelvis_ty", "pelvis_tz")
@@ -61,10 +62,8 @@ def test_forward_kinematics_matches_opensims(gait2354):
                 ours = point_positions(poses, loc.body, loc.markers[name])[0]
                 p = model.getMarkerSet().get(name).getLocationInGround(state)
                 theirs = 1000.0 * np.array([p.get(0), p.get(1), p.get(2)])
-                # Below the knee the spline translations at 0 enter: SimmSpline's end
-                # conditions differ from a natural spline's by about a micrometre.
                 below = loc.body.startswith(("tibia", "talus", "calcn", "toes"))
-                np.testing.assert_allclose(ours, theirs, atol=1e-2 if below else 1e-6,
+                np.testing.assert_allclose(ours, theirs, atol=1.0 if below else 1e-6,
                                            err_msg=name)
 
 

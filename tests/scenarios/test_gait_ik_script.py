@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from kneeexu.io.mot import read_mot
 from kneeexu.results import read_table
@@ -27,3 +28,16 @@ def test_script_writes_outputs(tmp_path):
     knee = read_table(run / "knee_kinematics.csv")
     unit, flexion = knee["tibia_flexion"]
     assert unit == "deg" and 3.0 < flexion.max() < 25.0
+
+
+@pytest.mark.shared_data
+def test_subject01_script_scales_and_tracks_the_trial(tmp_path, shared_data):
+    script = load_script("gait_ik")
+    run = script.main(script.HERE / "gait_ik_subject01.yaml", run="short", root=tmp_path,
+                      progress=lambda s: None, overrides={"experiment": {"end_time": 0.7}})
+    angles = read_mot(run / "joint_angles.mot")
+    assert "knee_angle_r" in angles.columns and "hip_flexion_l" in angles.columns
+    res = read_table(run / "marker_residuals.csv")
+    rms = np.sqrt(np.nanmean(np.concatenate([v for k, (u, v) in res.items() if k != "time"]) ** 2))
+    # OpenSim's own IK on this trial reaches 22 mm RMS (benchmarks/gait_ik.py --peer).
+    assert rms < 25.0
