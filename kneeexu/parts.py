@@ -58,6 +58,29 @@ def _set(obj, attr, value):
 
 
 _IDENTITY: Mat3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+
+def _check_frames(obj, what: str) -> None:
+    """Validate a two-body part's joint frame (position_a/b, rotation_a/b) in place."""
+    for key in ("a", "b"):
+        _set(obj, f"position_{key}", _vec(getattr(obj, f"position_{key}"), 3,
+                                          f"{what} '{obj.name}' position_{key}"))
+        _set(obj, f"rotation_{key}", _rotation(getattr(obj, f"rotation_{key}"),
+                                               f"{what} '{obj.name}' rotation_{key}"))
+
+
+def frames_at_global(name: str, body_a: "RigidBodySpec", body_b: "RigidBodySpec", position,
+                     rotation=None) -> dict:
+    """A joint frame given in the global frame at the bodies' start poses, as the four fields
+    (position_a, rotation_a, position_b, rotation_b) of a two-body part."""
+    p = np.asarray(_vec(position, 3, f"'{name}' position"))
+    r = np.asarray(_rotation(_IDENTITY if rotation is None else rotation, f"'{name}' rotation"))
+    frames = {}
+    for key, body in (("a", body_a), ("b", body_b)):
+        rb, pb = np.asarray(body.rotation), np.asarray(body.position)
+        frames[f"position_{key}"] = rb.T @ (p - pb)
+        frames[f"rotation_{key}"] = rb.T @ r
+    return frames
 _ZERO3: Vec3 = (0.0, 0.0, 0.0)
 
 
@@ -170,10 +193,7 @@ class BushingSpec:
         _name(self.name, "bushing name")
         _set(self, "stiffness", _mat(self.stiffness, 6, f"bushing '{self.name}' stiffness"))
         _set(self, "damping", _mat(self.damping, 6, f"bushing '{self.name}' damping"))
-        _set(self, "position_a", _vec(self.position_a, 3, f"bushing '{self.name}' position_a"))
-        _set(self, "position_b", _vec(self.position_b, 3, f"bushing '{self.name}' position_b"))
-        _set(self, "rotation_a", _rotation(self.rotation_a, f"bushing '{self.name}' rotation_a"))
-        _set(self, "rotation_b", _rotation(self.rotation_b, f"bushing '{self.name}' rotation_b"))
+        _check_frames(self, "bushing")
         _set(self, "offset", _vec(self.offset, 6, f"bushing '{self.name}' offset"))
 
     @staticmethod
@@ -181,14 +201,8 @@ class BushingSpec:
                         position, rotation=_IDENTITY, **kwargs) -> "BushingSpec":
         """A bushing whose joint frame is ``position`` [mm] / ``rotation`` in the global frame
         at the bodies' start poses."""
-        p = np.asarray(_vec(position, 3, f"bushing '{name}' position"))
-        r = np.asarray(_rotation(rotation, f"bushing '{name}' rotation"))
-        frames = {}
-        for key, body in (("a", body_a), ("b", body_b)):
-            rb, pb = np.asarray(body.rotation), np.asarray(body.position)
-            frames[f"position_{key}"] = rb.T @ (p - pb)
-            frames[f"rotation_{key}"] = rb.T @ r
-        return BushingSpec(name=name, body_a=body_a.name, body_b=body_b.name, **frames, **kwargs)
+        return BushingSpec(name=name, body_a=body_a.name, body_b=body_b.name, **kwargs,
+                           **frames_at_global(name, body_a, body_b, position, rotation))
 
 
 @dataclass(frozen=True)
@@ -216,11 +230,7 @@ class RevoluteSpec:
 
     def __post_init__(self):
         _name(self.name, "revolute name")
-        for key in ("a", "b"):
-            _set(self, f"position_{key}", _vec(getattr(self, f"position_{key}"), 3,
-                                               f"revolute '{self.name}' position_{key}"))
-            _set(self, f"rotation_{key}", _rotation(getattr(self, f"rotation_{key}"),
-                                                    f"revolute '{self.name}' rotation_{key}"))
+        _check_frames(self, "revolute")
         for attr in ("stiffness", "damping"):
             v = getattr(self, attr)
             if not (np.isfinite(v) and v >= 0):
@@ -231,11 +241,8 @@ class RevoluteSpec:
                           axis, **kwargs) -> "RevoluteSpec":
         """A revolute about ``axis`` through ``position`` [mm], both global at the bodies'
         start poses."""
-        frame = BushingSpec.at_global_frame(name, body_a, body_b, position,
-                                            frame_with_z(axis), stiffness=np.zeros((6, 6)),
-                                            damping=np.zeros((6, 6)))
-        return RevoluteSpec(name, body_a.name, body_b.name, frame.position_a, frame.rotation_a,
-                            frame.position_b, frame.rotation_b, **kwargs)
+        return RevoluteSpec(name, body_a.name, body_b.name, **kwargs, **frames_at_global(
+            name, body_a, body_b, position, frame_with_z(axis)))
 
 
 @dataclass(frozen=True)
@@ -253,19 +260,13 @@ class FixedSpec:
 
     def __post_init__(self):
         _name(self.name, "fixed joint name")
-        for key in ("a", "b"):
-            _set(self, f"position_{key}", _vec(getattr(self, f"position_{key}"), 3,
-                                               f"fixed joint '{self.name}' position_{key}"))
-            _set(self, f"rotation_{key}", _rotation(getattr(self, f"rotation_{key}"),
-                                                    f"fixed joint '{self.name}' rotation_{key}"))
+        _check_frames(self, "fixed joint")
 
     @staticmethod
     def at_global_point(name: str, body_a: RigidBodySpec, body_b: RigidBodySpec,
                         position) -> "FixedSpec":
-        frame = BushingSpec.at_global_frame(name, body_a, body_b, position,
-                                            stiffness=np.zeros((6, 6)), damping=np.zeros((6, 6)))
-        return FixedSpec(name, body_a.name, body_b.name, frame.position_a, frame.rotation_a,
-                         frame.position_b, frame.rotation_b)
+        return FixedSpec(name, body_a.name, body_b.name,
+                         **frames_at_global(name, body_a, body_b, position))
 
 
 def frame_with_z(axis) -> np.ndarray:

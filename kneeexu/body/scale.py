@@ -40,18 +40,15 @@ def scaled(model: BodyModel, factors: dict, mass: float | None = None) -> BodyMo
         raise InputError(f"scale factors must be positive: {', '.join(bad)}")
     old = {n: np.asarray(s.origin, float) for n, s in model.segments.items()}
     new = {model.root: old[model.root]}
-    joints = []
-    for j in model.joints:
-        p = np.asarray(j.position, float)
-        at = new[j.parent] + f[j.parent] * (p - old[j.parent])
-        new[j.child] = at + f[j.child] * (old[j.child] - p)
-        joints.append(dataclasses.replace(j, position=tuple(at)))
-    bushings = []
-    for b in model.bushings:
-        p = np.asarray(b.position, float)
-        at = new[b.parent] + f[b.parent] * (p - old[b.parent])
-        new[b.child] = at + f[b.child] * (old[b.child] - p)
-        bushings.append(dataclasses.replace(b, position=tuple(at)))
+    def moved(link):
+        # A joint or bushing centre scales with its parent, the child's origin with the child.
+        p = np.asarray(link.position, float)
+        at = new[link.parent] + f[link.parent] * (p - old[link.parent])
+        new[link.child] = at + f[link.child] * (old[link.child] - p)
+        return dataclasses.replace(link, position=tuple(at))
+
+    joints = [moved(j) for j in model.joints]
+    bushings = [moved(b) for b in model.bushings]
     masses = {n: s.mass * f[n] ** 3 for n, s in model.segments.items()}
     k = 1.0 if mass is None else mass / sum(masses.values())
     segments = {}

@@ -19,7 +19,8 @@ from .handles import BodyHandle, BushingHandle
 OVT = exu.OutputVariableType
 
 
-def _frame_marker(mbs, body: BodyHandle, position, rotation):
+def frame_marker(mbs, body: BodyHandle, position, rotation):
+    """A rigid marker on ``body`` at the frame ``position`` [mm] / ``rotation`` (its frame)."""
     return mbs.AddMarker(eii.MarkerBodyRigid(
         bodyNumber=body.body, localHT=exu.HT(rotation=np.asarray(rotation),
                                              translation=np.asarray(position))))
@@ -27,8 +28,8 @@ def _frame_marker(mbs, body: BodyHandle, position, rotation):
 
 def add_bushing(mbs, spec: BushingSpec, body_a: BodyHandle, body_b: BodyHandle) -> BushingHandle:
     """Add the bushing; force/torque act on body b against its motion relative to body a."""
-    ma = _frame_marker(mbs, body_a, spec.position_a, spec.rotation_a)
-    mb = _frame_marker(mbs, body_b, spec.position_b, spec.rotation_b)
+    ma = frame_marker(mbs, body_a, spec.position_a, spec.rotation_a)
+    mb = frame_marker(mbs, body_b, spec.position_b, spec.rotation_b)
     obj = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(
         name=spec.name, markerNumbers=[ma, mb], stiffness=np.asarray(spec.stiffness),
         damping=np.asarray(spec.damping), offset=list(spec.offset),

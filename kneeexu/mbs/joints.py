@@ -10,10 +10,10 @@ spring's unloaded angle. The angle it reports is frame b's rotation about frame 
 from __future__ import annotations
 
 import exudyn as exu
-import numpy as np
 from exudyn import itemInterface as eii
 
 from ..parts import FixedSpec, RevoluteSpec
+from .bushings import frame_marker
 from .handles import BodyHandle, JointHandle
 
 OVT = exu.OutputVariableType
@@ -30,15 +30,9 @@ def joint_angle(mbs, handle: JointHandle) -> float:
     return float(mbs.GetObjectOutput(handle.spring, OVT.Rotation))
 
 
-def _marker(mbs, body: BodyHandle, position, rotation):
-    return mbs.AddMarker(eii.MarkerBodyRigid(
-        bodyNumber=body.body, localHT=exu.HT(rotation=np.asarray(rotation),
-                                             translation=np.asarray(position))))
-
-
 def add_revolute(mbs, spec: RevoluteSpec, body_a: BodyHandle, body_b: BodyHandle) -> JointHandle:
-    ma = _marker(mbs, body_a, spec.position_a, spec.rotation_a)
-    mb = _marker(mbs, body_b, spec.position_b, spec.rotation_b)
+    ma = frame_marker(mbs, body_a, spec.position_a, spec.rotation_a)
+    mb = frame_marker(mbs, body_b, spec.position_b, spec.rotation_b)
     joint = mbs.AddObject(eii.ObjectJointRevoluteZ(
         name=spec.name, markerNumbers=[ma, mb],
         visualization=eii.VObjectJointRevoluteZ(show=False)))
@@ -62,8 +56,8 @@ def add_joint_sensors(mbs, handle: JointHandle) -> None:
 
 def add_fixed(mbs, spec: FixedSpec, body_a: BodyHandle, body_b: BodyHandle):
     """Weld two bodies at the spec's frame: all six relative coordinates constrained."""
-    ma = _marker(mbs, body_a, spec.position_a, spec.rotation_a)
-    mb = _marker(mbs, body_b, spec.position_b, spec.rotation_b)
+    ma = frame_marker(mbs, body_a, spec.position_a, spec.rotation_a)
+    mb = frame_marker(mbs, body_b, spec.position_b, spec.rotation_b)
     return mbs.AddObject(eii.ObjectJointGeneric(
         name=spec.name, markerNumbers=[ma, mb], constrainedAxes=[1, 1, 1, 1, 1, 1],
         visualization=eii.VObjectJointGeneric(show=False)))
