@@ -24,7 +24,22 @@ def describe_body(body, name: str = "body") -> BodyModel:
         markers = read_marker_set(body.marker_set) if body.marker_set else None
         return describe_osim(read_osim(body.osim), stiffness=body.joints.stiffness,
                              damping=body.joints.damping, name=name, markers=markers)
-    return describe_anthropometric(body, name=name)
+    model = describe_anthropometric(body, name=name)
+    if body.muscles == "lenhart2015":
+        import dataclasses
+
+        from ..io.osim import read_osim
+        from ..paths import jam_knee_dir
+        from .muscle_map import lenhart_muscles
+
+        path = jam_knee_dir() / "lenhart2015.osim"
+        if path.is_file():
+            muscles = lenhart_muscles(model, read_osim(path))
+            note = f"{len(muscles)} right-leg muscles from {path.name}, mapped by landmarks"
+        else:
+            muscles, note = (), f"no muscles: {path} is absent (the shared data)"
+        model = dataclasses.replace(model, muscles=muscles, notes=model.notes + (note,))
+    return model
 
 
 def model_markers(model: BodyModel):

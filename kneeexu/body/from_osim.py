@@ -22,6 +22,7 @@ from ..errors import InputError
 from ..io.osim import OsimModel, rotation_xyz
 from .ellipsoid import Ellipsoid, from_gyration
 from .model import BodyModel, Joint, Segment, Site
+from .muscles import paths_from_osim
 
 _GROUND = "ground"
 
@@ -61,6 +62,40 @@ def _ellipsoid(mass: float, inertia: np.ndarray) -> Ellipsoid:
         return Ellipsoid((float(np.sqrt(2.5) * k.mean()),) * 3)
 
 
+def _place(joint, parent_pose, values):
+    """(the joint's parent frame, moved to its centre), (the child body's frame), global.
+    A CustomJoint turns its child about the translated origin: the centre is the parent
+    frame's origin plus the joint's translation (gait2354's knee: a spline of the angle, 0.4 m
+    down from the femur's origin at the hip)."""
+    rp, tp = parent_pose
+    r_off, t_off = rotation_xyz(joint.parent.orientation), np.asarray(joint.parent.translation)
+    rc, tc = rotation_xyz(joint.child.orientation), np.asarray(joint.child.translation)
+    rj, tj = _joint_motion(joint, values)
+    r_frame, t_frame = rp @ r_off, tp + rp @ t_off          # the joint's parent frame
+    r_child = r_frame @ rj @ rc.T
+    t_child = t_frame + r_frame @ (tj - rj @ rc.T @ tc)
+    return (r_frame, t_frame + r_frame @ tj), (r_child, t_child)
+
+
+def default_frames(model: OsimModel) -> tuple[dict, dict]:
+    """Every body's global pose (R, t [mm]) and every joint's centre (R of its parent frame,
+    centre [mm]) with the coordinates at their defaults, any joint type."""
+    values = {c.name: c.default_value for c in model.coordinates.values()}
+    pose = {_GROUND: (np.eye(3), np.zeros(3))}
+    centres = {}
+    todo = [j for j in model.joints.values()]
+    while todo:
+        ready = [j for j in todo if j.parent.body in pose]
+        if not ready:
+            raise InputError("joints not reached from the ground: "
+                             + ", ".join(j.name for j in todo), file=model.file)
+        for j in ready:
+            centres[j.name], pose[j.child.body] = _place(j, pose[j.parent.body], values)
+            todo.remove(j)
+    del pose[_GROUND]
+    return pose, centres
+
+
 def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: str | None = None,
                   markers: dict | None = None) -> BodyModel:
     """The body of ``model``; joint springs ``stiffness`` [N·mm/rad] and ``damping``
@@ -84,21 +119,7 @@ def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: s
     # Global pose of every body frame at the build pose.
     pose: dict[str, tuple[np.ndarray, np.ndarray]] = {}
 
-    def place(joint, parent_pose):
-        """(the joint's parent frame, moved to its centre), (the child body's frame), global.
-        A CustomJoint turns its child about the translated origin: the centre is the parent
-        frame's origin plus the joint's translation (gait2354's knee: a spline of the angle,
-        0.4 m down from the femur's origin at the hip)."""
-        rp, tp = parent_pose
-        r_off, t_off = rotation_xyz(joint.parent.orientation), np.asarray(joint.parent.translation)
-        rc, tc = rotation_xyz(joint.child.orientation), np.asarray(joint.child.translation)
-        rj, tj = _joint_motion(joint, values)
-        r_frame, t_frame = rp @ r_off, tp + rp @ t_off          # the joint's parent frame
-        r_child = r_frame @ rj @ rc.T
-        t_child = t_frame + r_frame @ (tj - rj @ rc.T @ tc)
-        return (r_frame, t_frame + r_frame @ tj), (r_child, t_child)
-
-    _, pose[root] = place(root_joint, (np.eye(3), np.zeros(3)))
+    _, pose[root] = _place(root_joint, (np.eye(3), np.zeros(3)), values)
     joints: list[Joint] = []
     todo = [root]
     while todo:
@@ -107,7 +128,7 @@ def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: s
             if j.type != "CustomJoint" and j.type != "WeldJoint":
                 raise InputError(f"joint '{j.name}' is a {j.type}", file=model.file,
                                  expected="CustomJoint or WeldJoint")
-            (r_frame, t_frame), pose[j.child.body] = place(j, pose[parent])
+            (r_frame, t_frame), pose[j.child.body] = _place(j, pose[parent], values)
             rot = [ax for ax in j.spatial_transform if ax.is_rotation and ax.coordinates]
             trans = [ax for ax in j.spatial_transform if not ax.is_rotation and ax.coordinates]
             for ax in rot:
@@ -152,10 +173,15 @@ def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: s
                              file=model.file, expected="one of " + ", ".join(pose))
         r, _ = pose[m.body]
         sites[f"marker:{m.name}"] = Site(m.body, tuple(r @ np.asarray(m.location)))
+    def place(body, location):
+        return None if body not in pose else (body, pose[body][0] @ location)
+
+    muscles = paths_from_osim(model, place)
     notes.append(f"{len(segments)} bodies, {len(joints)} joints, "
-                 f"{sum(s.mass for s in segments.values()) * 1e3:.2f} kg")
+                 f"{sum(s.mass for s in segments.values()) * 1e3:.2f} kg, "
+                 f"{len(muscles)} of {len(model.muscles)} muscles")
     return BodyModel(name or model.name, root, segments, tuple(joints), sites=sites,
-                     notes=tuple(notes))
+                     notes=tuple(notes), muscles=muscles)
 
 
 def root_pose(model: OsimModel, values: dict) -> tuple[np.ndarray, np.ndarray]:

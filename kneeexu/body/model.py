@@ -128,6 +128,7 @@ class BodyModel:
     sites: dict[str, Site] = field(default_factory=dict)
     landmarks: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
+    muscles: tuple = ()   # MusclePath s (kneeexu.body.muscles)
 
     @property
     def mass(self) -> float:

@@ -24,6 +24,7 @@ from scipy.spatial.transform import Rotation
 
 from ..body.kinematics import coordinates, point_positions, segment_poses
 from ..body.knee_part import attach_knee, carried_poses, settled_start
+from ..body.muscles import path_lengths
 from ..body.parts import body_parts, posed
 from ..errors import InputError
 from ..mbs import (DEFAULT_GRAVITY, SimulationFailed, assemble_system, build, run_dynamic,
@@ -119,6 +120,7 @@ class IKResult:
     newton_iterations: int = 0
     notes: list[str] = field(default_factory=list)
     knee: dict = field(default_factory=dict)   # body → Grood–Suntay coordinates (rad, mm)
+    muscle_lengths: dict = field(default_factory=dict)   # muscle → (K,) [mm]
     sensor_data: dict = field(default_factory=dict, repr=False)
 
 
@@ -313,8 +315,17 @@ def _collect(model, bp, pairing, targets, data, first, completed, message, wall,
         res[:, j] = np.linalg.norm(model_pt - target, axis=1)
     notes = [f"marker {mk} off from {a:.3f} to {b:.3f} s (gap not bridged)"
              for mk, a, b in targets.off]
+    # Muscle lengths from the recorded poses of the segments (and knee bodies) they cross.
+    poses = {}
+    for m in model.muscles:
+        for seg in m.segments:
+            if seg not in poses and f"{seg}/position" in data:
+                poses[seg] = (data[f"{seg}/rotation"][:, 1:].reshape(-1, 3, 3),
+                              data[f"{seg}/position"][:, 1:])
+    muscles = path_lengths([m for m in model.muscles if set(m.segments) <= set(poses)], poses)
     return IKResult(tk, coords, rot, pelvis[:, 1:], [m.name for m in pairing.model], res, first,
-                    completed, message, wall, steps, newton, notes, sensor_data=data)
+                    completed, message, wall, steps, newton, notes, sensor_data=data,
+                    muscle_lengths=muscles)
 
 
 def settle_knee(knee, scenario, flexion: float, progress=print, settle: float = 0.2,

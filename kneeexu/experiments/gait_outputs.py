@@ -49,6 +49,11 @@ def write_outputs(run_dir: Path, result, truth=None, body_mass: float | None = N
     t = result.time
     paths["angles"] = write_mot(run_dir / "joint_angles.mot", angle_table(
         "joint_angles", t, result.coordinates, result.pelvis_rotation, result.pelvis_position))
+    if result.muscle_lengths:
+        # OpenSim's storage of muscle lengths, in metres (its unit), one column per muscle.
+        paths["muscles"] = write_mot(run_dir / "muscle_lengths.sto", Table(
+            t, {k: v / 1000.0 for k, v in result.muscle_lengths.items()}, in_degrees=False,
+            header={"name": "muscle_lengths", "Units": "m"}))
     rows = [Channel("time", "s", t)] + [Channel(f"residual_{n}", "mm", result.residuals[:, j])
                                         for j, n in enumerate(result.marker_names)]
     paths["residuals"] = write_table(run_dir / "marker_residuals.csv", rows)

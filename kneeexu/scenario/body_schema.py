@@ -89,3 +89,7 @@ class Body:
     skin: Skin = field(default_factory=Skin)
     proportions: Proportions = field(default_factory=Proportions)
     knees: Knees = field(default_factory=Knees)
+    # Anthropometric body: the right leg's muscle paths from lenhart2015.osim in the shared
+    # data, mapped by landmarks and scale (kneeexu.body.muscle_map); without the shared data
+    # the body has none, and its notes say so. "none": no muscles.
+    muscles: Literal["lenhart2015", "none"] = "lenhart2015"

@@ -74,3 +74,34 @@ def test_a_marker_on_a_missing_body_is_named(gait2354):
     bad["R.Heel"] = type(m)(m.name, "hand_r", m.location, m.frame)
     with pytest.raises(InputError, match="R.Heel.*hand_r"):
         describe_osim(osim, stiffness=1.0, damping=0.0, markers=bad)
+
+
+@pytest.mark.peer
+def test_muscle_lengths_match_opensims_where_the_path_is_fixed_points(gait2354):
+    opensim = pytest.importorskip("opensim")
+    from kneeexu.body.muscles import path_lengths
+
+    d, osim, _, body = gait2354
+    model = opensim.Model(str(d / "gait2354_simbody.osim"))
+    state = model.initSystem()
+    q = {c.name: 0.0 for c in osim.coordinates.values()}
+    q.update(hip_flexion_r=0.5, hip_adduction_r=-0.1, ankle_angle_r=0.2, hip_flexion_l=-0.3,
+             lumbar_extension=0.1, pelvis_ty=950.0)
+    for n, v in q.items():
+        model.getCoordinateSet().get(n).setValue(state, v / 1000.0 if n == "pelvis_ty" else v,
+                                                 False)
+    model.realizePosition(state)
+    r, t = root_pose(osim, q)
+    poses = segment_poses(body, {n: np.array([v]) for n, v in q.items()
+                                 if not n.startswith("pelvis")}, r[None], t[None])
+    ours = path_lengths(body.muscles, poses)
+    compared = 0
+    for m in body.muscles:
+        om = model.getMuscles().get(m.name)
+        if m.notes or om.getGeometryPath().getWrapSet().getSize():
+            continue   # conditional/moving points or wraps: not modelled the same way
+        # 1e-2 mm: across the knee its spline translations enter (see the marker test).
+        tol = 1e-2 if any(seg.startswith("tibia") for seg in m.segments) else 1e-6
+        assert ours[m.name][0] == pytest.approx(1000.0 * om.getLength(state), abs=tol), m.name
+        compared += 1
+    assert compared >= 20

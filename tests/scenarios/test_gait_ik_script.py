@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from kneeexu.io.mot import read_mot
+from kneeexu.paths import shared_data_dir
 from kneeexu.results import read_table
 from tests.scenarios.scripts import load_script
 
@@ -24,6 +25,10 @@ def test_script_writes_outputs(tmp_path):
     worst = max(np.nanmax(v) for k, (u, v) in res.items() if k != "time")
     assert worst < 15.0
     assert "completed" in (run / "summary.md").read_text()
+    # Muscle lengths: the right leg's 44 muscles mapped from lenhart2015.osim (shared data).
+    if (shared_data_dir() / "jam_healthy_knee" / "lenhart2015.osim").is_file():
+        muscles = read_mot(run / "muscle_lengths.sto")
+        assert len(muscles.columns) == 44 and 0.1 < muscles.column("recfem_r").mean() < 0.6
     # The anatomical knee inside the body flexes as the walk's knee does (Grood–Suntay).
     knee = read_table(run / "knee_kinematics.csv")
     unit, flexion = knee["tibia_flexion"]
@@ -37,6 +42,8 @@ def test_subject01_script_scales_and_tracks_the_trial(tmp_path, shared_data):
                       progress=lambda s: None, overrides={"experiment": {"end_time": 0.7}})
     angles = read_mot(run / "joint_angles.mot")
     assert "knee_angle_r" in angles.columns and "hip_flexion_l" in angles.columns
+    muscles = read_mot(run / "muscle_lengths.sto")
+    assert "bifemlh_r" in muscles.columns and 0.2 < muscles.column("bifemlh_r").mean() < 0.6
     res = read_table(run / "marker_residuals.csv")
     rms = np.sqrt(np.nanmean(np.concatenate([v for k, (u, v) in res.items() if k != "time"]) ** 2))
     # OpenSim's own IK on this trial reaches 22 mm RMS (benchmarks/gait_ik.py --peer).
