@@ -54,6 +54,16 @@ def _joint_motion(joint, values: dict):
     return rot, trans
 
 
+def _completed(axes) -> tuple:
+    """Three axis rows: a joint's own (0-3), the rest filling in (unused by the builder)."""
+    out = list(axes) or [(0.0, 0.0, 1.0)]
+    while len(out) < 3:
+        ref = np.array([0.0, 1.0, 0.0]) if abs(out[-1][1]) < 0.9 else np.array([1.0, 0.0, 0.0])
+        x = np.cross(out[-1], ref)
+        out.append(tuple(x / np.linalg.norm(x)))
+    return tuple(out[:3])
+
+
 def _ellipsoid(mass: float, inertia: np.ndarray) -> Ellipsoid:
     k = np.sqrt(np.maximum(np.linalg.eigvalsh(inertia), 1e-12) / mass)
     try:
@@ -125,33 +135,33 @@ def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: s
     while todo:
         parent = todo.pop(0)
         for j in children.get(parent, []):
-            if j.type != "CustomJoint" and j.type != "WeldJoint":
+            if j.type not in ("CustomJoint", "WeldJoint"):
                 raise InputError(f"joint '{j.name}' is a {j.type}", file=model.file,
                                  expected="CustomJoint or WeldJoint")
             (r_frame, t_frame), pose[j.child.body] = _place(j, pose[parent], values)
-            rot = [ax for ax in j.spatial_transform if ax.is_rotation and ax.coordinates]
-            trans = [ax for ax in j.spatial_transform if not ax.is_rotation and ax.coordinates]
-            for ax in rot:
-                if not (ax.function.supported and ax.function.slope == 1.0
-                        and ax.function.intercept == 0.0):
-                    raise InputError(f"joint '{j.name}' axis '{ax.name}' is not driven one to one "
-                                     "by its coordinate", file=model.file,
-                                     expected="rotation = coordinate")
-            if trans:
-                notes.append(f"{j.name}: translation(s) {', '.join(a.name for a in trans)} "
-                             f"({', '.join(a.function.type for a in trans)} of "
-                             f"{', '.join(a.coordinates[0] for a in trans)}) frozen at the build "
-                             "pose: a hinge")
-            axes = [tuple(r_frame @ (np.asarray(ax.axis) / np.linalg.norm(ax.axis))) for ax in rot]
-            coords = tuple(ax.coordinates[0] for ax in rot)
-            kind = {3: "spherical", 1: "revolute"}.get(len(rot))
-            if kind is None:
-                raise InputError(f"joint '{j.name}' has {len(rot)} rotational coordinates",
-                                 file=model.file, expected="1 or 3")
-            if kind == "revolute":
-                x = np.cross(axes[0], (0.0, 1.0, 0.0) if abs(axes[0][1]) < 0.9 else (1.0, 0, 0))
-                x = x / np.linalg.norm(x)
-                axes = [axes[0], tuple(x), tuple(np.cross(axes[0], x))]
+            axes, coords, frozen = [], [], []
+            r_acc = np.eye(3)   # OpenSim's rotations are successive: an axis turns with those before
+            for ax in j.spatial_transform:
+                f = ax.function
+                if not ax.is_rotation:
+                    if ax.coordinates:
+                        frozen.append(f"{ax.name} ({f.type} of {ax.coordinates[0]})")
+                    continue
+                a = np.asarray(ax.axis, float) / np.linalg.norm(ax.axis)
+                one_to_one = (ax.coordinates and f.supported and abs(f.slope) == 1.0
+                              and f.intercept == 0.0)
+                if one_to_one:
+                    axes.append(tuple(r_frame @ r_acc @ (f.slope * a)))
+                    coords.append(ax.coordinates[0])
+                elif ax.coordinates:
+                    frozen.append(f"{ax.name} ({f.type} of {ax.coordinates[0]})")
+                v = _axis_value(ax, values[ax.coordinates[0]] if ax.coordinates else 0.0)
+                k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+                r_acc = r_acc @ (np.eye(3) + np.sin(v) * k + (1 - np.cos(v)) * (k @ k))
+            if frozen:
+                notes.append(f"{j.name}: {', '.join(frozen)} frozen at the build pose")
+            kind = ("fixed", "revolute", "universal", "spherical")[len(axes)]
+            axes, coords = _completed(axes), tuple(coords)
             joints.append(Joint(j.name, kind, parent, j.child.body, tuple(t_frame), tuple(axes),
                                 stiffness=stiffness, damping=damping, coordinate_names=coords))
             todo.append(j.child.body)

@@ -50,8 +50,9 @@ class Joint:
     """A joint between ``parent`` and ``child`` at ``position`` [mm, global, build pose].
 
     kind: ``spherical`` (three perpendicular revolutes about ``axes``' columns, in order, as the
-    source builds it), ``revolute`` (about ``axes[:, 0]``, which may be skew: the ankle), or
-    ``knee`` (left to the knee part attached at the segments' ``knee`` sites). Each revolute has a
+    source builds it), ``universal`` (the first two), ``revolute`` (about ``axes[:, 0]``, which
+    may be skew: the ankle), ``fixed`` (welded), or ``knee`` (left to the knee part attached at
+    the segments' ``knee`` sites). Each revolute has a
     torsional spring ``stiffness`` [N·mm/rad] and damper ``damping`` [N·mm·s/rad] and, where
     ``actuated``, a torque actuator."""
 
@@ -81,10 +82,13 @@ def revolute_names(joint: "Joint") -> tuple[str, ...]:
     """The revolutes a joint is built from, in axis order: ``<joint>_flexion``, ``_adduction``,
     ``_rotation`` for a spherical joint (axes z, x, y), the joint's name for a revolute, none for
     the anatomical knee (its part has its own coordinates)."""
+    if joint.kind == "fixed":
+        return ()
     if joint.coordinate_names:
         return tuple(joint.coordinate_names)
-    if joint.kind == "spherical":
-        return tuple(f"{joint.name}_{a}" for a in SPHERICAL_AXIS_NAMES)
+    if joint.kind in ("spherical", "universal"):
+        n = 3 if joint.kind == "spherical" else 2
+        return tuple(f"{joint.name}_{a}" for a in SPHERICAL_AXIS_NAMES[:n])
     return (joint.name,) if joint.kind == "revolute" else ()
 
 

@@ -17,7 +17,8 @@ import numpy as np
 
 from ..contact.floor import FloorContact
 from ..errors import InputError
-from ..parts import BushingSpec, MeshContactPairSpec, Parts, RevoluteSpec, RigidBodySpec
+from ..parts import (BushingSpec, FixedSpec, MeshContactPairSpec, Parts, RevoluteSpec,
+                     RigidBodySpec)
 from ..tissues.hertz_contact import FOOT_BALL_GROUND, FOOT_GROUND
 from ..tissues.presliding_friction import SOURCE as SOURCE_FRICTION
 from ..units import to_internal
@@ -65,30 +66,31 @@ def body_parts(model: BodyModel, *, floor: bool = True, friction=SOURCE_FRICTION
     """The builder parts of ``model``; ``floor`` adds the ground and the skin's contact."""
     bodies = {n: s.rigid_body() for n, s in model.segments.items()}
     revolutes: list[RevoluteSpec] = []
+    fixed: list[FixedSpec] = []
     names: dict[str, tuple[str, ...]] = {}
     for j in model.joints:
         if j.kind == "knee":
             continue   # the knee part joins thigh and shank
         axes = j.axis_matrix
         kw = dict(stiffness=j.stiffness, damping=j.damping, actuated=j.actuated)
-        if j.kind == "revolute":
-            (nm,) = revolute_names(j)
-            revolutes.append(RevoluteSpec.about_global_axis(
-                nm, bodies[j.parent], bodies[j.child], j.position, axes[:, 0], **kw))
-            names[j.name] = (nm,)
-        elif j.kind == "spherical":
-            chain = [bodies[j.parent], _dummy(f"{j.name}_dummy1", j.position),
-                     _dummy(f"{j.name}_dummy2", j.position), bodies[j.child]]
-            bodies.update({b.name: b for b in chain[1:3]})
-            rev = []
-            for k, nm in enumerate(revolute_names(j)):
-                revolutes.append(RevoluteSpec.about_global_axis(nm, chain[k], chain[k + 1],
-                                                                j.position, axes[:, k], **kw))
-                rev.append(nm)
-            names[j.name] = tuple(rev)
-        else:
+        names_j = revolute_names(j)
+        if j.kind == "fixed":
+            fixed.append(FixedSpec.at_global_point(j.name, bodies[j.parent], bodies[j.child],
+                                                   j.position))
+            names[j.name] = ()
+            continue
+        if j.kind not in ("revolute", "universal", "spherical"):
             raise InputError(f"joint '{j.name}': unknown kind '{j.kind}'",
-                             expected="spherical, revolute or knee")
+                             expected="spherical, universal, revolute, fixed or knee")
+        # k revolutes through k - 1 dummy bodies at the joint centre (the source's way).
+        chain = ([bodies[j.parent]]
+                 + [_dummy(f"{j.name}_dummy{i + 1}", j.position) for i in range(len(names_j) - 1)]
+                 + [bodies[j.child]])
+        bodies.update({b.name: b for b in chain[1:-1]})
+        for k, nm in enumerate(names_j):
+            revolutes.append(RevoluteSpec.about_global_axis(nm, chain[k], chain[k + 1],
+                                                            j.position, axes[:, k], **kw))
+        names[j.name] = tuple(names_j)
     bushings = []
     for b in model.bushings:
         k = np.diag([b.stiffness] * 3 + [b.rotational_stiffness] * 3)
@@ -109,5 +111,5 @@ def body_parts(model: BodyModel, *, floor: bool = True, friction=SOURCE_FRICTION
             contacts[name] = FloorContact(centres, SKIN_RADIUS, law, friction)
             pairs.append(MeshContactPairSpec(f"{name}:floor", name, FLOOR, name))
     parts = Parts(bodies=tuple(bodies.values()), bushings=tuple(bushings),
-                  contact_pairs=tuple(pairs), revolutes=tuple(revolutes))
+                  contact_pairs=tuple(pairs), revolutes=tuple(revolutes), fixed=tuple(fixed))
     return BodyParts(parts, contacts, names)

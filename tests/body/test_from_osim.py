@@ -28,7 +28,7 @@ def test_masses_joints_and_markers_come_from_the_model(gait2354):
     assert hip.kind == "spherical"
     assert hip.coordinate_names == ("hip_flexion_r", "hip_adduction_r", "hip_rotation_r")
     assert sum(len(loc.names) for loc in markers_from_sites(body)) == len(markers)
-    assert any("knee_r" in n and "hinge" in n for n in body.notes)
+    assert any("knee_r" in n and "frozen" in n for n in body.notes)
 
 
 @pytest.mark.peer

@@ -48,3 +48,17 @@ def test_subject01_script_scales_and_tracks_the_trial(tmp_path, shared_data):
     rms = np.sqrt(np.nanmean(np.concatenate([v for k, (u, v) in res.items() if k != "time"]) ** 2))
     # OpenSim's own IK on this trial reaches 22 mm RMS (benchmarks/gait_ik.py --peer).
     assert rms < 25.0
+
+
+@pytest.mark.shared_data
+def test_lenhart_script_runs_her_walk_on_her_model(tmp_path, shared_data):
+    script = load_script("gait_ik")
+    run = script.main(script.HERE / "gait_ik_lenhart.yaml", run="short", root=tmp_path,
+                      progress=lambda s: None, overrides={"experiment": {"end_time": 0.4}})
+    angles = read_mot(run / "joint_angles.mot")
+    assert "knee_flex_r" in angles.columns and "ankle_flex_l" in angles.columns
+    muscles = read_mot(run / "muscle_lengths.sto")
+    assert len(muscles.columns) == 44
+    res = read_table(run / "marker_residuals.csv")
+    rms = np.sqrt(np.nanmean(np.concatenate([v for k, (u, v) in res.items() if k != "time"]) ** 2))
+    assert rms < 20.0   # the model's markers were placed on this subject: 12 mm over the trial

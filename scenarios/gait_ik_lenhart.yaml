@@ -1,0 +1,23 @@
+# The MRI knee's own subject (Lenhart 2015 / Smith 2019; ../shared/data/jam_healthy_knee): her
+# overground walk on lenhart2015.osim, scaled to her static trial first. The body is the .osim's
+# (25 bodies, 44 right-leg muscles); its knees keep their rotations (the right knee's 6-DOF
+# joint with its translations frozen, the left knee's coupled rotations frozen: a hinge) until
+# the MRI knee part is attached there (not yet). Floor contact off (the .osim feet have no
+# skin model here).
+name: gait_ik_lenhart
+description: overground_17 on lenhart2015.osim, scaled to static1, marker bushings as the source.
+body:
+  model: osim
+  osim: shared:jam_healthy_knee/lenhart2015.osim
+experiment:
+  kind: gait_ik
+  trial: shared:jam_healthy_knee/overground_17.trc
+  static: shared:jam_healthy_knee/static1.trc
+  subject_mass: 62 kg    # lenhart2015.osim's own total
+  floor: false
+  marker_map:
+    ignore: [L.Scapula]  # on the trial, not on the model
+  marker_stiffness: 10 N/mm
+  marker_damping: 1 N*s/mm
+  lowpass: 6 Hz
+  step: 1 ms
