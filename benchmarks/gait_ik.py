@@ -12,13 +12,17 @@ Figures: wall time per simulated second, ms per step, Newton iterations per step
 ratio to the hinge row. The issue's targets: <= 2 s per simulated second with the hinge knee,
 <= 10 s with the full anatomical knee (on the Lenhart trial, not yet built).
 
-OpenSim peer (--peer, needs ../shared/data and the opensim package): subject01 walk1 on the
-same model geometry. OpenSim 4.6 scales gait2354 with the shared Scale setup (marker placement
-included) in a scratch folder; its IK runs with the shared IK setup (its weights, 0.4-1.6 s);
-ours reads the scaled .osim with its placed markers (gait_ik_subject01.yaml without its own
-scale step) and runs the bushing IK over the same span. Printed: wall times, marker RMS and
-max (unweighted, over the markers both use), per-coordinate RMS difference of the angles.
-The Lenhart trial's peer (lenhart2015.osim stripped of its Smith2018 components) is not built.
+OpenSim peer (--peer, needs ../shared/data and the opensim package), same trial, same model
+geometry:
+- subject01 walk1: OpenSim 4.6 scales gait2354 with the shared Scale setup (marker placement
+  included) in a scratch folder; its IK runs with the shared IK setup (its weights, 0.4-1.6 s)
+  and again with equal weights; ours reads the scaled .osim with its placed markers
+  (gait_ik_subject01.yaml without its own scale step).
+- Lenhart overground_17: lenhart2015.osim stripped of the JAM classes OpenSim 4.6 cannot load
+  (Smith2018 contact, Blankevoort ligaments), IK with equal weights; ours on the same file
+  without scaling (gait_ik_lenhart.yaml without its static trial).
+Printed: wall times, marker RMS and max (unweighted, over the markers both use, OpenSim's
+computed from its angles by our forward kinematics), per-coordinate RMS difference.
 
 Run: ``python benchmarks/gait_ik.py [--cycles 0.5] [--repeats 3] [--quick] [--peer]``.
 """
@@ -87,6 +91,41 @@ def _one(sc, model, pairing, targets, *, floor=True, knee=None, numpy_floor=Fals
             "newton": res.newton_iterations, "ok": res.completed}
 
 
+def _opensim_ik(model_path: Path, trial: Path, out: Path, *, setup: Path | None = None,
+                time_range=None):
+    """OpenSim's IK of ``trial`` on ``model_path``: with ``setup`` its tasks and weights, else
+    every marker of the model that the trial has, weight 1. Returns (motion file, wall s)."""
+    import opensim
+
+    model = opensim.Model(str(model_path))
+    model.initSystem()
+    if setup is not None:
+        ik = opensim.InverseKinematicsTool(str(setup))
+    else:
+        ik = opensim.InverseKinematicsTool()
+        tasks = ik.getIKTaskSet()
+        names = set(gait_markers.read_markers(trial).names)
+        for i in range(model.getMarkerSet().getSize()):
+            name = model.getMarkerSet().get(i).getName()
+            if name in names:
+                task = opensim.IKMarkerTask()
+                task.setName(name)
+                task.setApply(True)
+                task.setWeight(1.0)
+                tasks.cloneAndAppend(task)
+    ik.setModel(model)
+    ik.setMarkerDataFileName(str(trial))
+    if time_range is not None:
+        ik.setStartTime(float(time_range[0]))
+        ik.setEndTime(float(time_range[1]))
+    ik.setOutputMotionFileName(str(out))
+    ik.set_report_errors(False)
+    ik.setResultsDir(str(out.parent))
+    t0 = time.perf_counter()
+    ik.run()
+    return out, time.perf_counter() - t0
+
+
 def _opensim_scale_and_ik(tmp: Path):
     """OpenSim's scaled model and IK in ``tmp``: (scaled .osim, IK .mot, marker error .sto,
     scale wall s, IK wall s)."""
@@ -104,83 +143,116 @@ def _opensim_scale_and_ik(tmp: Path):
         t0 = time.perf_counter()
         opensim.ScaleTool("subject01_Setup_Scale.xml").run()
         t_scale = time.perf_counter() - t0
-        model = opensim.Model("subject01_simbody.osim")
-        model.initSystem()
-        ik = opensim.InverseKinematicsTool("subject01_Setup_IK.xml")
-        ik.setModel(model)
-        ik.setMarkerDataFileName("subject01_walk1.trc")
-        ik.setOutputMotionFileName(str(tmp / "opensim_ik.mot"))
-        ik.set_report_errors(True)
-        ik.setResultsDir(str(tmp))
-        t0 = time.perf_counter()
-        ik.run()
-        t_ik = time.perf_counter() - t0
+        mot, t_ik = _opensim_ik(tmp / "subject01_simbody.osim", tmp / "subject01_walk1.trc",
+                                tmp / "opensim_ik.mot", setup=tmp / "subject01_Setup_IK.xml")
+        equal, _ = _opensim_ik(tmp / "subject01_simbody.osim", tmp / "subject01_walk1.trc",
+                               tmp / "opensim_ik_equal.mot", time_range=(0.4, 1.6))
     finally:
         os.chdir(cwd)
-    return tmp / "subject01_simbody.osim", tmp / "opensim_ik.mot", t_scale, t_ik
+    return tmp / "subject01_simbody.osim", mot, equal, t_scale, t_ik
 
 
-def peer(repeats: int) -> None:
-    """OpenSim's scale + IK against ours on subject01 walk1 (see the module docstring)."""
+def _compare(label, model, pairing, targets, res, osim, motions, coords, walls):
+    """Print wall, marker RMS/max and per-coordinate RMS differences against OpenSim runs."""
     import numpy as np
 
-    from kneeexu.body.kinematics import point_positions, segment_poses
     from kneeexu.body.from_osim import root_pose
+    from kneeexu.body.kinematics import point_positions, segment_poses
+    from kneeexu.experiments.gait_outputs import pelvis_columns
     from kneeexu.io.mot import read_mot
-    from kneeexu.io.osim import read_osim
 
-    with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
-        scaled, mot_path, t_scale, t_ik = _opensim_scale_and_ik(tmp)
-        sc = scenario.load(PROJECT_ROOT / "scenarios" / "gait_ik_subject01.yaml",
-                           overrides={"body": {"osim": str(scaled), "marker_set": None},
-                                      "experiment": {"static": None}})
-        cfg = sc.experiment
-        model = describe_body(sc.body)
-        from kneeexu.body import model_markers
-        locs = model_markers(model)
-        data = gait_markers.read_markers(cfg.trial)
-        pairing = gait_markers.pair_markers(gait_markers.model_markers(locs), data,
-                                            cfg.marker_map, file=cfg.trial)
-        targets = gait_markers.prepare_targets(data, pairing.columns, cfg)
-        walls, res = [], None
-        for _ in range(repeats):
-            res = gait_ik.run(model, pairing, targets, cfg, progress=lambda s: None)
-            walls.append(res.wall)
-        theirs = read_mot(mot_path)
-        osim = read_osim(scaled)
-        # OpenSim's marker errors at its own solution, for the markers both drive (unweighted).
+    cols = {}
+    for name, (path, wall) in motions.items():
+        theirs = read_mot(path)
         errs = []
         for k, t in enumerate(theirs.time):
             q = {n: (1000.0 * v[k] if n in ("pelvis_tx", "pelvis_ty", "pelvis_tz")
                      else np.radians(v[k])) for n, v in theirs.columns.items()}
             r, p = root_pose(osim, q)
-            poses = segment_poses(model, {n: np.array([q[n]]) for n in q if n in res.coordinates},
-                                  r[None], p[None])
+            poses = segment_poses(model, {n: np.array([q[n]]) for n in q
+                                          if n in res.coordinates}, r[None], p[None])
             i = int(np.argmin(np.abs(targets.time - t)))
             errs.append([np.linalg.norm(point_positions(poses, m.segment, m.point)[0]
                                         - targets.positions[i, j])
                          for j, m in enumerate(pairing.model)])
-        errs = np.array(errs)
-    print(f"\nOpenSim peer: subject01 walk1 {cfg.start_time:g}-{cfg.end_time:g} s, gait2354 scaled "
-          f"by OpenSim's Scale tool (both use that geometry)")
-    print(f"{'':22s} {'ours (bushings)':>16s} {'OpenSim 4.6':>12s}")
-    print(f"{'wall time [s]':22s} {statistics.median(walls):16.2f} {t_ik:12.2f}"
-          f"   (OpenSim's scaling: {t_scale:.2f} s)")
-    print(f"{'marker RMS [mm]':22s} {np.sqrt(np.nanmean(res.residuals ** 2)):16.1f} "
-          f"{np.sqrt(np.mean(errs ** 2)):12.1f}")
-    print(f"{'marker max [mm]':22s} {np.nanmax(res.residuals):16.1f} {errs.max():12.1f}")
+        cols[name] = (theirs, np.array(errs), wall)
+    print(f"\n{label}")
+    print(f"{'':24s} {'ours (bushings)':>16s}" + "".join(f" {n:>22s}" for n in cols))
+    print(f"{'wall time [s]':24s} {statistics.median(walls):16.2f}"
+          + "".join(f" {w:22.2f}" for _, _, w in cols.values()))
+    print(f"{'marker RMS [mm]':24s} {np.sqrt(np.nanmean(res.residuals ** 2)):16.1f}"
+          + "".join(f" {np.sqrt(np.nanmean(e ** 2)):22.1f}" for _, e, _ in cols.values()))
+    print(f"{'marker max [mm]':24s} {np.nanmax(res.residuals):16.1f}"
+          + "".join(f" {np.nanmax(e):22.1f}" for _, e, _ in cols.values()))
     print("per-coordinate RMS difference, ours - OpenSim's [deg]:")
-    for name in ("pelvis_tilt", "hip_flexion_r", "hip_adduction_r", "hip_rotation_r",
-                 "knee_angle_r", "ankle_angle_r", "hip_flexion_l", "knee_angle_l", "ankle_angle_l",
-                 "lumbar_extension"):
+    for name in coords:
         mine = res.coordinates.get(name)
         if mine is None:   # the pelvis: from the recorded pelvis orientation (z-x-y)
-            from kneeexu.experiments.gait_outputs import pelvis_columns
             mine = np.radians(pelvis_columns(res.pelvis_rotation, res.pelvis_position)[name])
-        ours = np.interp(theirs.time, res.time, np.degrees(mine))
-        d = ours - theirs.column(name)
-        print(f"  {name:18s} {np.sqrt(np.mean(d ** 2)):6.2f}")
+        row = f"  {name:22s} {'':16s}"
+        for theirs, _, _ in cols.values():
+            ours = np.interp(theirs.time, res.time, np.degrees(mine))
+            d = ours - theirs.column(name)
+            row += f" {np.sqrt(np.mean(d ** 2)):22.2f}"
+        print(row)
+
+
+def _ours(yaml: str, overrides: dict, repeats: int):
+    from kneeexu.body import model_markers
+
+    sc = scenario.load(PROJECT_ROOT / "scenarios" / yaml, overrides=overrides)
+    cfg = sc.experiment
+    model = describe_body(sc.body)
+    data = gait_markers.read_markers(cfg.trial)
+    pairing = gait_markers.pair_markers(gait_markers.model_markers(model_markers(model)), data,
+                                        cfg.marker_map, file=cfg.trial)
+    targets = gait_markers.prepare_targets(data, pairing.columns, cfg)
+    walls, res = [], None
+    for _ in range(repeats):
+        res = gait_ik.run(model, pairing, targets, cfg, progress=lambda s: None)
+        walls.append(res.wall)
+    return sc, model, pairing, targets, res, walls
+
+
+def peer(repeats: int) -> None:
+    """OpenSim's IK against ours on subject01 and on the Lenhart trial (module docstring)."""
+    import xml.etree.ElementTree as ET
+
+    from kneeexu.io.osim import read_osim
+
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        scaled, mot, equal, t_scale, t_ik = _opensim_scale_and_ik(tmp)
+        sc, model, pairing, targets, res, walls = _ours(
+            "gait_ik_subject01.yaml", {"body": {"osim": str(scaled), "marker_set": None},
+                                       "experiment": {"static": None}}, repeats)
+        _compare(f"OpenSim peer: subject01 walk1 {sc.experiment.start_time:g}-"
+                 f"{sc.experiment.end_time:g} s, gait2354 scaled by OpenSim's Scale tool "
+                 f"({t_scale:.2f} s; both use that geometry)", model, pairing, targets, res,
+                 read_osim(scaled), {"OpenSim setup weights": (mot, t_ik),
+                                     "OpenSim equal weights": (equal, float("nan"))},
+                 ("pelvis_tilt", "hip_flexion_r", "hip_adduction_r", "knee_angle_r",
+                  "ankle_angle_r", "hip_flexion_l", "knee_angle_l", "ankle_angle_l",
+                  "lumbar_extension"), walls)
+        # Lenhart: lenhart2015.osim without the JAM classes OpenSim 4.6 cannot load.
+        src = shared_data_dir() / "jam_healthy_knee"
+        tree = ET.parse(src / "lenhart2015.osim")
+        for parent in tree.getroot().iter():
+            for child in list(parent):
+                if child.tag in ("Smith2018ArticularContactForce", "Smith2018ContactMesh",
+                                 "Blankevoort1991Ligament"):
+                    parent.remove(child)
+        stripped = tmp / "lenhart2015_stripped.osim"
+        tree.write(stripped)
+        sc, model, pairing, targets, res, walls = _ours(
+            "gait_ik_lenhart.yaml", {"experiment": {"static": None}}, repeats)
+        lmot, lt = _opensim_ik(stripped, src / "overground_17.trc", tmp / "lenhart_ik.mot")
+        _compare("OpenSim peer: Lenhart overground_17 on lenhart2015.osim (its Smith2018 "
+                 "components stripped), no scaling, equal weights; her knee in OpenSim keeps "
+                 "its 6 DOF, ours its 3 rotations", model, pairing, targets, res,
+                 read_osim(src / "lenhart2015.osim"), {"OpenSim equal weights": (lmot, lt)},
+                 ("pelvis_tilt", "hip_flex_r", "hip_add_r", "knee_flex_r", "ankle_flex_r",
+                  "hip_flex_l", "knee_flex_l", "ankle_flex_l", "lumbar_ext"), walls)
 
 
 def main(argv=None) -> int:
