@@ -1,14 +1,17 @@
 # The MRI knee's own subject (Lenhart 2015 / Smith 2019; ../shared/data/jam_healthy_knee): her
-# overground walk on lenhart2015.osim, scaled to her static trial first. The body is the .osim's
-# (25 bodies, 44 right-leg muscles); its knees keep their rotations (the right knee's 6-DOF
-# joint with its translations frozen, the left knee's coupled rotations frozen: a hinge) until
-# the MRI knee part is attached there (not yet). Floor contact off (the .osim feet have no
-# skin model here).
+# overground walk on lenhart2015.osim, scaled to her static trial first, with her MRI knee
+# inside (the same knee part as knee_passive_flexion_lenhart.yaml, whose tissue sections this
+# extends) in place of the .osim's right knee and patella. The left knee keeps the .osim's
+# flexion (its coupled rotations and translations frozen: a hinge). Floor contact off (the .osim
+# feet have no skin model here).
+extends: knee_passive_flexion_lenhart.yaml
 name: gait_ik_lenhart
 description: overground_17 on lenhart2015.osim, scaled to static1, marker bushings as the source.
 body:
   model: osim
   osim: shared:jam_healthy_knee/lenhart2015.osim
+  osim_knee: knee_r
+  osim_patella: patella_r
 experiment:
   kind: gait_ik
   trial: shared:jam_healthy_knee/overground_17.trc

@@ -249,7 +249,8 @@ def _joints(body, lm, L_foot, segments):
                                                        (0.0, 1.0, 0.0)), **springs))
         else:
             joints.append(Joint("knee" + s, "knee", "thigh" + s, "shank" + s,
-                                tuple(lm["KJC" + s]), actuated=False))
+                                tuple(lm["KJC" + s]), ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0),
+                                                       (0.0, 1.0, 0.0)), actuated=False))
         sites["thigh" + s + "/knee"] = Site("thigh" + s, tuple(lm["KJC" + s] - lm["HJC" + s]))
         sites["shank" + s + "/knee"] = Site("shank" + s, (0.0, 0.0, 0.0))
         joints.append(Joint("ankle" + s, "revolute", "shank" + s, "talus" + s, tuple(lm["AJC" + s]),

@@ -107,10 +107,17 @@ def default_frames(model: OsimModel) -> tuple[dict, dict]:
 
 
 def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: str | None = None,
-                  markers: dict | None = None) -> BodyModel:
+                  markers: dict | None = None, knee_joint: str | None = None,
+                  patella: str | None = None) -> BodyModel:
     """The body of ``model``; joint springs ``stiffness`` [N·mm/rad] and ``damping``
     [N·mm·s/rad] on every revolute (the source's); ``markers``: a marker set (name →
-    :class:`~kneeexu.io.osim.Marker`) instead of the model's own."""
+    :class:`~kneeexu.io.osim.Marker`) instead of the model's own.
+
+    ``knee_joint``: the joint the anatomical knee part replaces (lenhart2015's ``knee_r``,
+    between the bodies whose frames the MRI knee's femur and tibia use): it becomes a ``knee``
+    joint with a ``frame`` site on its parent; ``patella``: that model's patella body, left
+    out (the knee part has its own), its muscle points moved onto the knee part's
+    ``patella`` (same frame)."""
     values = {c.name: c.default_value for c in model.coordinates.values()}
     children: dict[str, list] = {}
     root_joint = None
@@ -131,10 +138,29 @@ def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: s
 
     _, pose[root] = _place(root_joint, (np.eye(3), np.zeros(3)), values)
     joints: list[Joint] = []
+    sites: dict[str, Site] = {}
     todo = [root]
     while todo:
         parent = todo.pop(0)
         for j in children.get(parent, []):
+            if j.child.body == patella:
+                notes.append(f"{patella} ({model.bodies[patella].mass * 1e3:.3f} kg) and "
+                             f"{j.name} left out: the knee part has its own patella")
+                continue
+            if j.name == knee_joint:
+                (r_frame, t_frame), pose[j.child.body] = _place(j, pose[parent], values)
+                rot = [ax for ax in j.spatial_transform if ax.is_rotation and ax.coordinates]
+                r_parent = pose[parent][0]
+                flex = r_parent @ np.array([0.0, 0.0, -1.0])   # the knee part's flexion axis
+                joints.append(Joint(j.name, "knee", parent, j.child.body, tuple(t_frame),
+                                    _completed([tuple(flex)]), actuated=False,
+                                    coordinate_names=(rot[0].coordinates[0],) if rot else ()))
+                sites[f"{parent}/knee"] = Site(parent, (0.0, 0.0, 0.0),
+                                               tuple(map(tuple, r_parent)), align="frame")
+                notes.append(f"{j.name}: the anatomical knee part (frames of {parent} and "
+                             f"{j.child.body})")
+                todo.append(j.child.body)
+                continue
             if j.type not in ("CustomJoint", "WeldJoint"):
                 raise InputError(f"joint '{j.name}' is a {j.type}", file=model.file,
                                  expected="CustomJoint or WeldJoint")
@@ -166,17 +192,17 @@ def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: s
                                 stiffness=stiffness, damping=damping, coordinate_names=coords))
             todo.append(j.child.body)
     segments = {}
+    pose.pop(patella, None)
     for bname, (r, t) in pose.items():
         b = model.bodies[bname]
         inertia = r @ np.asarray(b.inertia) @ r.T
         segments[bname] = Segment(bname, tuple(t), float(b.mass),
                                   tuple(r @ np.asarray(b.mass_center)),
                                   tuple(map(tuple, inertia)), _ellipsoid(b.mass, inertia))
-    missing = sorted(set(model.bodies) - set(segments))
+    missing = sorted(set(model.bodies) - set(segments) - {patella})
     if missing:
         raise InputError(f"bodies not reached from the ground: {', '.join(missing)}",
                          file=model.file)
-    sites = {}
     for m in (markers if markers is not None else model.markers).values():
         if m.body not in pose:
             raise InputError(f"marker '{m.name}' is on '{m.body}', which the model lacks",
@@ -184,6 +210,8 @@ def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: s
         r, _ = pose[m.body]
         sites[f"marker:{m.name}"] = Site(m.body, tuple(r @ np.asarray(m.location)))
     def place(body, location):
+        if body == patella and patella is not None:
+            return "patella", location   # the knee part's patella: its frame is this body's
         return None if body not in pose else (body, pose[body][0] @ location)
 
     muscles = paths_from_osim(model, place)

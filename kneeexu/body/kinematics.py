@@ -4,9 +4,9 @@ segment's pose out. Pure numpy, vectorised over frames.
 The same chain the builder makes: each revolute's axis is fixed in its parent's frame (given
 global in the build pose, where every segment frame is parallel to the global frame), a
 spherical joint's three revolutes are a Cardan chain, and a segment's frame turns about the
-joint centre. A ``knee`` joint (the anatomical knee part) is taken here as a hinge about the
-mediolateral axis through the knee centre, angle ``knee_<side>`` — the truth model of a virtual
-gait; in a simulation the knee part itself sets the shank's pose.
+joint centre. A ``knee`` joint (the anatomical knee part) is taken here as a hinge about its
+first axis through the knee centre (the anthropometric body's ``knee_<side>`` about +z) — the
+truth model of a virtual gait; in a simulation the knee part itself sets the shank's pose.
 Angles [rad], positions [mm]; poses are (R (N, 3, 3) segment → global, t (N, 3) its origin).
 """
 
@@ -28,8 +28,8 @@ def coordinates(model: BodyModel) -> list[tuple[str, np.ndarray]]:
     out = []
     for j in model.joints:
         axes = j.axis_matrix
-        if j.kind == "knee":
-            out.append((j.name, np.array([0.0, 0.0, 1.0])))
+        if j.kind == "knee":   # the knee part's flexion, as a hinge about the joint's first axis
+            out.append(((revolute_names(j) or (j.name,))[0], axes[:, 0]))
             continue
         out += [(n, axes[:, k]) for k, n in enumerate(revolute_names(j))]
     return out
@@ -63,7 +63,7 @@ def segment_poses(model: BodyModel, angles: dict, root_rotation, root_position) 
         p = np.asarray(j.position, float)
         centre = tp + np.einsum("nij,j->ni", rp, p - origin[j.parent])
         for k, name in enumerate(names):
-            axis = axes[:, k] if j.kind != "knee" else np.array([0.0, 0.0, 1.0])
+            axis = axes[:, k]
             q = np.broadcast_to(np.asarray(angles.get(name, 0.0), float), (n,))
             local = local @ _axis_angle(axis, q)
             if k < len(names) - 1:   # the spherical joint's dummy bodies sit at its centre

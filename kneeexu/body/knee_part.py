@@ -21,7 +21,7 @@ from ..errors import InputError
 from ..knee.model import KneeModel
 from ..parts import FixedSpec, Parts, RigidBodySpec
 from .model import BodyModel
-from .parts import BodyParts
+from .parts import DUMMY_INERTIA, DUMMY_MASS, BodyParts
 
 FEMUR, TIBIA, PATELLA = "femur", "tibia", "patella"
 
@@ -34,7 +34,13 @@ class AttachedKnee:
     body: BodyParts
     carried_by: dict[str, str]
     knee: KneeModel
-    shift: np.ndarray
+    rotation: np.ndarray   # the knee's own frame in the global build pose: x = R·x_knee + t
+    translation: np.ndarray
+
+    def build_pose(self, spec) -> tuple[np.ndarray, np.ndarray]:
+        """(R, t) of a knee body spec (knee frame) in the body's build pose."""
+        return (self.rotation @ np.asarray(spec.rotation),
+                self.translation + self.rotation @ np.asarray(spec.position))
 
 
 def _inertia_about(mass, com, inertia, point=np.zeros(3)):
@@ -66,39 +72,70 @@ def _without(seg: RigidBodySpec, parts: list[RigidBodySpec]) -> RigidBodySpec:
     return dataclasses.replace(seg, mass=m, com=tuple(com), inertia=0.5 * (inertia + inertia.T))
 
 
+def _heaviest_welded(model: BodyModel, segment: str) -> str:
+    """The heaviest segment welded to ``segment`` (itself included): the one that can give up
+    the knee bones' mass (an OpenSim knee's frame bodies weigh grams)."""
+    group, todo = {segment}, [segment]
+    while todo:
+        s = todo.pop()
+        for j in model.joints:
+            if j.kind == "fixed" and s in (j.parent, j.child):
+                other = j.child if j.parent == s else j.parent
+                if other not in group:
+                    group.add(other)
+                    todo.append(other)
+    return max(group, key=lambda n: model.segments[n].mass)
+
+
 def attach_knee(bp: BodyParts, model: BodyModel, knee: KneeModel, side: str = "r") -> AttachedKnee:
     """``bp`` (the body's parts, its knee joint left open) with ``knee`` inside on ``side``."""
     if side != "r":
         raise InputError("an anatomical left knee needs a mirrored (left) knee geometry, which "
                          "kneeexu does not make yet", key="body.knees.left",
                          expected="spherical or hinge")
-    thigh, shank = f"thigh_{side}", f"shank_{side}"
+    joint = next((j for j in model.joints if j.kind == "knee" and j.name.endswith(f"_{side}")),
+                 None)
+    if joint is None:
+        raise InputError(f"the body has no {side} knee joint left to the knee part",
+                         expected="a joint of kind 'knee'")
+    thigh, shank = joint.parent, joint.child
     site = model.sites[f"{thigh}/knee"]
-    kjc = np.asarray(model.segments[thigh].origin) + np.asarray(site.point)
-    shift = kjc - np.asarray(knee.flexion_axis[0], float)
+    r_t = np.asarray(site.rotation, float)
+    p_site = np.asarray(model.segments[thigh].origin) + np.asarray(site.point)
+    if site.align == "frame":
+        t_t = p_site
+    else:
+        t_t = p_site - r_t @ np.asarray(knee.flexion_axis[0], float)
     knee_bodies = []
     for b in knee.parts.bodies:
-        knee_bodies.append(dataclasses.replace(b, position=np.asarray(b.position) + shift,
-                                               fixed=False))
+        # A knee without a femur bone mesh (Lenhart's) gives its fixed femur no mass; in the
+        # body it is welded to the thigh, so the source's dummy mass will do.
+        mass = {} if b.mass > 0 else dict(mass=DUMMY_MASS, com=(0.0, 0.0, 0.0),
+                                          inertia=np.eye(3) * DUMMY_INERTIA)
+        knee_bodies.append(dataclasses.replace(b, position=t_t + r_t @ np.asarray(b.position),
+                                               rotation=r_t @ np.asarray(b.rotation),
+                                               fixed=False, **mass))
     by_name = {b.name: b for b in knee_bodies}
     carried = {b.name: (shank if b.name in knee.tibia_carried else thigh) for b in knee_bodies}
     bodies = {b.name: b for b in bp.parts.bodies}
     clash = sorted(set(bodies) & set(by_name))
     if clash:
         raise InputError(f"knee part names clash with body parts: {', '.join(clash)}")
-    bodies[thigh] = _without(bodies[thigh], [b for b in knee_bodies if carried[b.name] == thigh])
-    bodies[shank] = _without(bodies[shank], [b for b in knee_bodies if carried[b.name] == shank])
+    for seg in (thigh, shank):
+        donor = _heaviest_welded(model, seg)
+        bodies[donor] = _without(bodies[donor], [b for b in knee_bodies if carried[b.name] == seg])
+    centre = np.asarray(joint.position, float)
     fixed = (FixedSpec.at_global_point(f"knee_{side}:femur_weld", bodies[thigh], by_name[FEMUR],
-                                       kjc),
+                                       centre),
              FixedSpec.at_global_point(f"knee_{side}:tibia_weld", bodies[shank], by_name[TIBIA],
-                                       kjc))
+                                       centre))
     parts = Parts(bodies=tuple(bodies.values()) + tuple(knee_bodies),
                   ligaments=knee.parts.ligaments,
                   bushings=bp.parts.bushings + knee.parts.bushings,
                   contact_pairs=bp.parts.contact_pairs + knee.parts.contact_pairs,
                   revolutes=bp.parts.revolutes, fixed=bp.parts.fixed + fixed)
     contacts = dict(bp.contacts) | dict(knee.contacts)
-    return AttachedKnee(BodyParts(parts, contacts, bp.revolutes), carried, knee, shift)
+    return AttachedKnee(BodyParts(parts, contacts, bp.revolutes), carried, knee, r_t, t_t)
 
 
 def carried_poses(attached: AttachedKnee, model: BodyModel, poses: dict, velocities: dict):
@@ -135,26 +172,26 @@ def settled_start(attached: AttachedKnee, model: BodyModel, poses: dict, velocit
     e.g. after settling at the start flexion): every knee body placed from the femur's pose,
     and the shank with everything below it moved rigidly to where the welded tibia puts it.
     Velocities: each body moves with the segment that carries it."""
-    femur_spec = {b.name: b for b in attached.knee.parts.bodies}[FEMUR]
-    rf0, pf0 = np.asarray(femur_spec.rotation), np.asarray(femur_spec.position)
+    specs = {b.name: b for b in attached.knee.parts.bodies}
+    rf0, pf0 = np.asarray(specs[FEMUR].rotation), np.asarray(specs[FEMUR].position)
     thigh = attached.carried_by[FEMUR]
     shank = attached.carried_by[TIBIA]
     rt, tt = (np.asarray(x, float) for x in poses[thigh])
-    # The femur's global pose: it moves with the thigh (welded at the build pose).
-    femur_build = np.asarray(femur_spec.position) + attached.shift
-    r_f = rt @ rf0
-    p_f = tt + rt @ (femur_build - np.asarray(model.segments[thigh].origin))
+    # The femur's pose now: it moves with the thigh (welded in the build pose, whose segment
+    # frames are parallel to the global frame).
+    r_fb, p_fb = attached.build_pose(specs[FEMUR])
+    r_f = rt @ r_fb
+    p_f = tt + rt @ (p_fb - np.asarray(model.segments[thigh].origin))
     out_p = dict(poses)
     for name, (r_k, p_k) in settled.items():
         rel_r = rf0.T @ np.asarray(r_k)
         rel_p = rf0.T @ (np.asarray(p_k) - pf0)
         out_p[name] = (r_f @ rel_r, p_f + r_f @ rel_p)
-    # Shank from the tibia through the weld (both frames parallel in the build pose).
-    tib_spec = {b.name: b for b in attached.knee.parts.bodies}[TIBIA]
+    # The shank from the tibia through the weld.
+    r_tb, p_tb = attached.build_pose(specs[TIBIA])
     r_tib, p_tib = out_p[TIBIA]
-    r_s = r_tib @ np.asarray(tib_spec.rotation).T
-    p_s = p_tib + r_s @ (np.asarray(model.segments[shank].origin)
-                         - (np.asarray(tib_spec.position) + attached.shift))
+    r_s = r_tib @ r_tb.T
+    p_s = p_tib + r_s @ (np.asarray(model.segments[shank].origin) - p_tb)
     r_old, p_old = (np.asarray(x, float) for x in poses[shank])
     dr = r_s @ r_old.T
     for seg in _descendants(model, shank):

@@ -100,6 +100,10 @@ class Site:
     segment: str
     point: tuple[float, float, float]
     rotation: tuple = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    # A knee site: "flexion_axis" puts the knee part's flexion-axis point at the site (the
+    # anthropometric body, whose knee frame is its own); "frame" puts the knee part's own frame
+    # there (an OpenSim body whose femur frame is the knee geometry's).
+    align: str = "flexion_axis"
 
 
 @dataclass(frozen=True)

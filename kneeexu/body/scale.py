@@ -62,8 +62,9 @@ def scaled(model: BodyModel, factors: dict, mass: float | None = None) -> BodyMo
             regression=None)
     sites = {k2: dataclasses.replace(v, point=tuple(f[v.segment] * np.asarray(v.point)))
              for k2, v in model.sites.items()}
+    # A point on a knee part's body (not a segment here) keeps its place in that body.
     muscles = tuple(dataclasses.replace(m, points=tuple(
-        (s, tuple(f[s] * np.asarray(p))) for s, p in m.points)) for m in model.muscles)
+        (s, tuple(f.get(s, 1.0) * np.asarray(p))) for s, p in m.points)) for m in model.muscles)
     notes = model.notes + ("scaled: " + ", ".join(f"{n} {v:.3f}" for n, v in f.items()
                                                   if abs(v - 1.0) > 1e-9),)
     return dataclasses.replace(model, segments=segments, joints=tuple(joints),

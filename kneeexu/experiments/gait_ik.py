@@ -23,6 +23,7 @@ from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 from ..body.kinematics import coordinates, point_positions, segment_poses
+from ..body.model import revolute_names
 from ..body.knee_part import attach_knee, carried_poses, settled_start
 from ..body.muscles import path_lengths
 from ..body.parts import body_parts, posed
@@ -147,13 +148,21 @@ def run(model, pairing: Pairing, targets: Targets, cfg, *, knee=None, solver=Non
     poses, vel = _velocities(model, a, b, float(t[1] - t[0]))
 
     bp = body_parts(model, floor=cfg.floor)
+    knee_coordinate, knee_sign = None, 1.0
     if knee is not None:
         attached = attach_knee(bp, model, knee)
+        joint = next(j for j in model.joints if j.kind == "knee" and j.name.endswith("_r"))
+        knee_coordinate = next(n for n, _ in coordinates(model)
+                               if n in (revolute_names(joint) or (joint.name,)))
+        # The body's knee coordinate turns about the joint's first axis; the knee part flexes
+        # about its flexion axis: the same line, maybe the opposite direction.
+        flex_dir = attached.rotation @ np.asarray(knee.flexion_axis[1], float)
+        knee_sign = float(np.sign(joint.axis_matrix[:, 0] @ flex_dir)) or 1.0
         kp, kv = carried_poses(attached, model, poses, vel)
         poses, vel = poses | kp, vel | kv
         if scenario is not None:
-            q0 = a.angles.get("knee_r", 0.0)
-            settled = settle_knee(knee, scenario, -q0, progress)
+            q0 = a.angles.get(knee_coordinate, 0.0)
+            settled = settle_knee(knee, scenario, knee_sign * q0, progress)
             poses, vel = settled_start(attached, model, poses, vel, settled)
         bp = attached.body
     parts = posed(bp.parts, poses, vel)
@@ -234,8 +243,8 @@ def run(model, pairing: Pairing, targets: Targets, cfg, *, knee=None, solver=Non
                       newton)
     if knee is not None:
         result.knee = knee_kinematics(knee, keep)
-        # The knee's Grood–Suntay flexion as the body coordinate (a hinge's sign: − flexion).
-        result.coordinates["knee_r"] = -result.knee["tibia"]["flexion"]
+        # The knee's Grood–Suntay flexion as the body's knee coordinate (its sign).
+        result.coordinates[knee_coordinate] = knee_sign * result.knee["tibia"]["flexion"]
     return result
 
 

@@ -79,6 +79,10 @@ class Body:
     # own markers (height, mass, sex, toe, skin, proportions and knees are then not used).
     osim: Optional[Path] = field(default=None, metadata={"exists": True})
     marker_set: Optional[Path] = field(default=None, metadata={"exists": True})
+    # model: osim — the joint the anatomical knee part replaces and that model's patella body
+    # (lenhart2015: knee_r, patella_r); none: the .osim's own joints everywhere.
+    osim_knee: Optional[str] = None
+    osim_patella: Optional[str] = None
     height: float = field(default=1595.0, metadata=_q("mm", positive=True))
     mass: float = field(default=0.059, metadata=_q("t", positive=True))
     sex: Literal["female", "male"] = "female"

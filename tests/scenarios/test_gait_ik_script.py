@@ -62,3 +62,8 @@ def test_lenhart_script_runs_her_walk_on_her_model(tmp_path, shared_data):
     res = read_table(run / "marker_residuals.csv")
     rms = np.sqrt(np.nanmean(np.concatenate([v for k, (u, v) in res.items() if k != "time"]) ** 2))
     assert rms < 20.0   # the model's markers were placed on this subject: 12 mm over the trial
+    # Her MRI knee inside her body: its Grood–Suntay flexion is the body's knee coordinate.
+    knee = read_table(run / "knee_kinematics.csv")
+    np.testing.assert_allclose(np.radians(knee["tibia_flexion"][1]),
+                               np.radians(angles.column("knee_flex_r")), atol=1e-6)
+    assert np.ptp(knee["tibia_flexion"][1]) > 5.0   # it moves with the walk
