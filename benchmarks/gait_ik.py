@@ -197,7 +197,7 @@ def _compare(label, model, pairing, targets, res, osim, motions, coords, walls):
         print(row)
 
 
-def _ours(yaml: str, overrides: dict, repeats: int):
+def _ours(yaml: str, overrides: dict, repeats: int, knee=False):
     from kneeexu.body import model_markers
 
     sc = scenario.load(PROJECT_ROOT / "scenarios" / yaml, overrides=overrides)
@@ -207,9 +207,10 @@ def _ours(yaml: str, overrides: dict, repeats: int):
     pairing = gait_markers.pair_markers(gait_markers.model_markers(model_markers(model)), data,
                                         cfg.marker_map, file=cfg.trial)
     targets = gait_markers.prepare_targets(data, pairing.columns, cfg)
+    kw = dict(knee=describe_knee(sc), solver=sc.solver, scenario=sc) if knee else {}
     walls, res = [], None
     for _ in range(repeats):
-        res = gait_ik.run(model, pairing, targets, cfg, progress=lambda s: None)
+        res = gait_ik.run(model, pairing, targets, cfg, progress=lambda s: None, **kw)
         walls.append(res.wall)
     return sc, model, pairing, targets, res, walls
 
@@ -245,7 +246,9 @@ def peer(repeats: int) -> None:
         stripped = tmp / "lenhart2015_stripped.osim"
         tree.write(stripped)
         sc, model, pairing, targets, res, walls = _ours(
-            "gait_ik_lenhart.yaml", {"experiment": {"static": None}}, repeats)
+            "gait_ik_lenhart.yaml", {"experiment": {"static": None},
+                                     "body": {"osim_knee": None, "osim_patella": None}},
+            repeats)
         lmot, lt = _opensim_ik(stripped, src / "overground_17.trc", tmp / "lenhart_ik.mot")
         _compare("OpenSim peer: Lenhart overground_17 on lenhart2015.osim (its Smith2018 "
                  "components stripped), no scaling, equal weights; her knee in OpenSim keeps "
@@ -253,6 +256,14 @@ def peer(repeats: int) -> None:
                  read_osim(src / "lenhart2015.osim"), {"OpenSim equal weights": (lmot, lt)},
                  ("pelvis_tilt", "hip_flex_r", "hip_add_r", "knee_flex_r", "ankle_flex_r",
                   "hip_flex_l", "knee_flex_l", "ankle_flex_l", "lumbar_ext"), walls)
+    # The speed target on this trial: her MRI knee inside her body.
+    span = 0.5
+    *_, res, walls = _ours("gait_ik_lenhart.yaml", {"experiment": {"end_time": span}}, 1,
+                           knee=True)
+    simulated = span + 0.1   # the trial span and the lead-in
+    print(f"\nLenhart with her MRI knee, 0-{span:g} s of overground_17 (+0.1 s lead-in): "
+          f"{walls[0]:.1f} s wall, {walls[0] / simulated:.1f} s per simulated second, "
+          f"{res.steps} steps (target: <= 10 s per simulated second)")
 
 
 def main(argv=None) -> int:

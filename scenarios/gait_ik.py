@@ -21,6 +21,7 @@ from kneeexu.body import describe_body, model_markers
 from kneeexu.body.scale import scale_to_static
 from kneeexu.errors import InputError
 from kneeexu.experiments import gait_ik, gait_markers, gait_outputs
+from kneeexu.io.mot import read_mot
 from kneeexu.knee import describe_knee
 
 HERE = Path(__file__).resolve().parent
@@ -63,12 +64,15 @@ def main(path: Path = HERE / "gait_ik.yaml", run: str | None = None,
     knee = describe_knee(sc) if any(j.kind == "knee" for j in model.joints) else None
     result = gait_ik.run(model, pairing, targets, cfg, knee=knee, solver=sc.solver,
                          scenario=sc, progress=progress)
-    out = gait_outputs.write_outputs(run_dir, result, truth, body_mass=sc.body.mass)
+    reference = read_mot(cfg.reference) if cfg.reference is not None else None
+    out = gait_outputs.write_outputs(run_dir, result, truth, body_mass=sc.body.mass,
+                                     reference=reference)
     if not result.completed:
         (run_dir / "failure.txt").write_text(result.message + "\n", encoding="utf-8")
         progress(f"FAILED: {result.message}")
+    against = "truth" if truth is not None else "the reference IK"
     for name, (rms, mx) in out["compare"].items():
-        progress(f"  {name:18s} RMS {rms:5.2f} deg, max {mx:5.2f} deg vs truth")
+        progress(f"  {name:18s} RMS {rms:5.2f} deg, max {mx:5.2f} deg vs {against}")
     progress(f"done in {time.perf_counter() - t0:.1f} s")
     return run_dir
 

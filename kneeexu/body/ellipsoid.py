@@ -78,7 +78,8 @@ def slab(ellipsoid: Ellipsoid, lo: float, hi: float, density: float) -> Slab:
     polynomials of degree ≤ 4 in x, so 3-point Gauss–Legendre is exact."""
     a, b, c = ellipsoid.semi_axes
     if not (-a - 1e-9 <= lo < hi <= a + 1e-9):
-        raise InputError("slab planes must lie within the ellipsoid", expected=f"-{a} <= lo < hi <= {a}",
+        raise InputError("slab planes must lie within the ellipsoid",
+                         expected=f"-{a} <= lo < hi <= {a}",
                          got=(lo, hi))
     t, w = np.polynomial.legendre.leggauss(3)
     x = 0.5 * (hi - lo) * t + 0.5 * (hi + lo)

@@ -103,8 +103,9 @@ class FloorContact:
             result.jacobian, result.jacobian_velocity = floor_jacobians(
                 np.asarray(p, float), np.ascontiguousarray(r, dtype=float),
                 np.asarray(v, float), np.asarray(w, float), np.asarray(pose_a[0], float),
-                self.centres, self.radii, laws, self.anchors, self.height, fp.static, fp.dynamic, fp.stiction_velocity,
-                fp.friction_velocity, fp.presliding, fp.damping_time, *FD_STEPS)
+                self.centres, self.radii, laws, self.anchors, self.height, fp.static,
+                fp.dynamic, fp.stiction_velocity, fp.friction_velocity, fp.presliding,
+                fp.damping_time, *FD_STEPS)
         return result
 
     def evaluate_reference(self, pose_a, pose_b, vel_a, vel_b) -> FloorResult:

@@ -13,7 +13,10 @@ from ..io.mot import Table, write_mot
 from ..kinematics.grood_suntay import ANGLES
 from ..results import Channel, write_table
 
-SAGITTAL = ("hip_{s}_flexion", "knee_{s}", "knee_{s}_flexion", "ankle_{s}", "mtp_{s}")
+# The plotted coordinates, by the anthropometric body's names and OpenSim's (gait2354, Lenhart).
+SAGITTAL = ("hip_{s}_flexion", "knee_{s}", "knee_{s}_flexion", "ankle_{s}", "mtp_{s}",
+            "hip_flexion_{s}", "knee_angle_{s}", "ankle_angle_{s}", "hip_flex_{s}",
+            "knee_flex_{s}", "ankle_flex_{s}")
 
 
 def pelvis_columns(rotation, position) -> dict:
@@ -42,8 +45,10 @@ def foot_forces(result) -> dict:
     return out
 
 
-def write_outputs(run_dir: Path, result, truth=None, body_mass: float | None = None) -> dict:
-    """Write every output; ``truth``: the generating walk (embedded default) to compare with."""
+def write_outputs(run_dir: Path, result, truth=None, body_mass: float | None = None,
+                  reference=None) -> dict:
+    """Write every output; ``truth``: the generating walk (embedded default) to compare with;
+    ``reference``: another IK of the trial (a :class:`~kneeexu.io.mot.Table` in degrees)."""
     run_dir = Path(run_dir)
     paths = {}
     t = result.time
@@ -89,15 +94,22 @@ def write_outputs(run_dir: Path, result, truth=None, body_mass: float | None = N
             if name not in result.coordinates:
                 continue
             series = {"IK": (t, np.degrees(result.coordinates[name]))}
+            if reference is not None and name in reference.columns:
+                series["reference"] = (reference.time, reference.column(name))
+                inside = (reference.time >= t[0]) & (reference.time <= t[-1])
+                d = (np.interp(reference.time[inside], t, np.degrees(result.coordinates[name]))
+                     - reference.column(name)[inside])
+                compare[name] = (float(np.sqrt(np.mean(d ** 2))), float(np.abs(d).max()))
             if truth is not None and name in truth.angles:
                 ref = np.interp(t, truth.time, truth.angles[name])
                 series["truth"] = (t, np.degrees(ref))
                 d = np.degrees(result.coordinates[name] - ref)
                 compare[name] = (float(np.sqrt(np.mean(d ** 2))), float(np.abs(d).max()))
             groups[name] = series
-    paths["angles_png"] = plots.panels(run_dir / "joint_angles.png", groups, xlabel="time [s]",
-                                       ylabel="angle [deg]", title="joint angles: IK"
-                                       + (" vs the generating truth" if truth is not None else ""))
+    paths["angles_png"] = plots.panels(
+        run_dir / "joint_angles.png", groups, xlabel="time [s]", ylabel="angle [deg]",
+        title="joint angles: IK" + (" vs the generating truth" if truth is not None else "")
+        + (" vs the reference IK" if reference is not None else ""))
     rms = np.sqrt(np.nanmean(result.residuals ** 2, axis=0))
     order = np.argsort(rms)[::-1]
     paths["residuals_png"] = plots.lines(
@@ -118,7 +130,8 @@ def write_outputs(run_dir: Path, result, truth=None, body_mass: float | None = N
         lines.append(f"- floor force, vertical, both feet: mean {np.mean(total) / w:.2f} BW "
                      f"(1.00 BW in a steady walk), peak {np.max(total) / w:.2f} BW")
     if compare:
-        lines += ["", "| coordinate | RMS vs truth [deg] | max [deg] |", "|---|---|---|"]
+        against = "truth" if truth is not None else "reference"
+        lines += ["", f"| coordinate | RMS vs {against} [deg] | max [deg] |", "|---|---|---|"]
         lines += [f"| {k} | {a:.2f} | {b:.2f} |" for k, (a, b) in compare.items()]
     lines += ["", *[f"- {n}" for n in result.notes]]
     if not result.completed:

@@ -58,6 +58,9 @@ class GaitIK:
     # A standing static trial (TRC/C3D): the scale step fits segment scale factors and moves
     # the model's markers to it before the IK (kneeexu.body.scale); none: no scaling.
     static: Optional[Path] = field(default=None, metadata={"exists": True})
+    # Another tool's IK of the same trial (.mot, degrees), plotted and compared beside ours by
+    # coordinate name (subject01: OpenSim's own result).
+    reference: Optional[Path] = field(default=None, metadata={"exists": True})
     # The subject's mass: the scaled segments' masses are scaled to it (none: the model's × s³).
     subject_mass: Optional[float] = field(default=None, metadata=_q("t", positive=True))
     walk: NormativeWalk = field(default_factory=NormativeWalk)
