@@ -145,8 +145,8 @@ def _opensim_scale_and_ik(tmp: Path):
         t_scale = time.perf_counter() - t0
         mot, t_ik = _opensim_ik(tmp / "subject01_simbody.osim", tmp / "subject01_walk1.trc",
                                 tmp / "opensim_ik.mot", setup=tmp / "subject01_Setup_IK.xml")
-        equal, _ = _opensim_ik(tmp / "subject01_simbody.osim", tmp / "subject01_walk1.trc",
-                               tmp / "opensim_ik_equal.mot", time_range=(0.4, 1.6))
+        equal = _opensim_ik(tmp / "subject01_simbody.osim", tmp / "subject01_walk1.trc",
+                            tmp / "opensim_ik_equal.mot", time_range=(0.4, 1.6))
     finally:
         os.chdir(cwd)
     return tmp / "subject01_simbody.osim", mot, equal, t_scale, t_ik
@@ -231,7 +231,7 @@ def peer(repeats: int) -> None:
                  f"{sc.experiment.end_time:g} s, gait2354 scaled by OpenSim's Scale tool "
                  f"({t_scale:.2f} s; both use that geometry)", model, pairing, targets, res,
                  read_osim(scaled), {"OpenSim setup weights": (mot, t_ik),
-                                     "OpenSim equal weights": (equal, float("nan"))},
+                                     "OpenSim equal weights": equal},
                  ("pelvis_tilt", "hip_flexion_r", "hip_adduction_r", "knee_angle_r",
                   "ankle_angle_r", "hip_flexion_l", "knee_angle_l", "ankle_angle_l",
                   "lumbar_extension"), walls)
