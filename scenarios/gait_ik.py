@@ -21,6 +21,7 @@ from kneeexu.body import describe_body, model_markers
 from kneeexu.body.scale import scale_to_static
 from kneeexu.errors import InputError
 from kneeexu.experiments import gait_ik, gait_markers, gait_outputs
+from kneeexu.io.grf import foot_loads
 from kneeexu.io.mot import read_mot
 from kneeexu.knee import describe_knee
 
@@ -65,8 +66,16 @@ def main(path: Path = HERE / "gait_ik.yaml", run: str | None = None,
     result = gait_ik.run(model, pairing, targets, cfg, knee=knee, solver=sc.solver,
                          scenario=sc, progress=progress)
     reference = read_mot(cfg.reference) if cfg.reference is not None else None
-    out = gait_outputs.write_outputs(run_dir, result, truth, body_mass=sc.body.mass,
-                                     reference=reference)
+    measured = None
+    if cfg.grf is not None:
+        if cfg.external_loads is None:
+            raise InputError("experiment.grf needs the ExternalLoads file assigning its plates",
+                             file=path, key="experiment.external_loads")
+        measured = foot_loads(cfg.grf, cfg.external_loads)
+    mass = (cfg.subject_mass or sum(s.mass for s in model.segments.values())
+            if sc.body.model == "osim" else sc.body.mass)
+    out = gait_outputs.write_outputs(run_dir, result, truth, body_mass=mass,
+                                     reference=reference, measured=measured)
     if not result.completed:
         (run_dir / "failure.txt").write_text(result.message + "\n", encoding="utf-8")
         progress(f"FAILED: {result.message}")

@@ -17,6 +17,8 @@ experiment:
   trial: shared:jam_healthy_knee/overground_17.trc
   static: shared:jam_healthy_knee/static1.trc
   subject_mass: 62 kg    # lenhart2015.osim's own total
+  grf: shared:jam_healthy_knee/overground_17_grf.mot
+  external_loads: shared:jam_healthy_knee/overground_17_ext_loads.xml
   floor: false
   marker_map:
     ignore: [L.Scapula]  # on the trial, not on the model

@@ -15,6 +15,8 @@ experiment:
   static: shared:opensim_subject01/subject01_static.trc
   # OpenSim's IK of this trial (its own scaled model and setup weights): plotted beside ours.
   reference: shared:opensim_subject01/subject01_walk1_ik.mot
+  grf: shared:opensim_subject01/subject01_walk1_grf.mot
+  external_loads: shared:opensim_subject01/subject01_walk1_grf.xml
   subject_mass: 72.6 kg
   start_time: 0.4 s
   end_time: 1.6 s

@@ -9,6 +9,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .. import plots
+from ..io.grf import resampled
 from ..io.mot import Table, write_mot
 from ..kinematics.grood_suntay import ANGLES
 from ..results import Channel, write_table
@@ -46,9 +47,10 @@ def foot_forces(result) -> dict:
 
 
 def write_outputs(run_dir: Path, result, truth=None, body_mass: float | None = None,
-                  reference=None) -> dict:
+                  reference=None, measured=None) -> dict:
     """Write every output; ``truth``: the generating walk (embedded default) to compare with;
-    ``reference``: another IK of the trial (a :class:`~kneeexu.io.mot.Table` in degrees)."""
+    ``reference``: another IK of the trial (a :class:`~kneeexu.io.mot.Table` in degrees);
+    ``measured``: the plates' force per foot (:class:`~kneeexu.io.grf.FootLoads`)."""
     run_dir = Path(run_dir)
     paths = {}
     t = result.time
@@ -68,14 +70,26 @@ def write_outputs(run_dir: Path, result, truth=None, body_mass: float | None = N
                                    for i, a in enumerate("xyz")],
         *[Channel(f"pelvis_rotvec_{a}", "rad", rot[:, i]) for i, a in enumerate("xyz")]])
     feet = foot_forces(result)
+    plates = None
+    if measured is not None:
+        plates = resampled(measured, t)
+        paths["measured_feet"] = write_table(run_dir / "measured_foot_forces.csv", [
+            Channel("time", "s", t)] + [Channel(f"foot_{s}_{a}", "N", f[:, i])
+                                        for s, f in plates.force.items()
+                                        for i, a in enumerate("xyz")])
+    if feet or plates is not None:
+        series = {}
+        for s, f in feet.items():
+            series[f"{s} vertical (IK floor)"] = f[:, 1]
+        if plates is not None:
+            for s, f in plates.force.items():
+                series[f"{s} vertical (plates)"] = f[:, 1]
+        plots.lines(run_dir / "foot_forces.png", t, series, xlabel="time [s]",
+                    ylabel="force [N]", title="vertical floor force per foot")
     if feet:
         paths["feet"] = write_table(run_dir / "foot_forces.csv", [Channel("time", "s", t)] + [
             Channel(f"foot_{s}_{a}", "N", f[:, i]) for s, f in feet.items()
             for i, a in enumerate("xyz")])
-        plots.lines(run_dir / "foot_forces.png", t,
-                    {f"{s} vertical": f[:, 1] for s, f in feet.items()}
-                    | {f"{s} fore-aft": f[:, 0] for s, f in feet.items()},
-                    xlabel="time [s]", ylabel="force [N]", title="floor force per foot (IK)")
     if result.knee:
         cols = [Channel("time", "s", t)]
         for body, coords in result.knee.items():
@@ -129,6 +143,11 @@ def write_outputs(run_dir: Path, result, truth=None, body_mass: float | None = N
         total = sum(f[:, 1] for f in feet.values())
         lines.append(f"- floor force, vertical, both feet: mean {np.mean(total) / w:.2f} BW "
                      f"(1.00 BW in a steady walk), peak {np.max(total) / w:.2f} BW")
+    if plates is not None and body_mass:
+        w = body_mass * 9810.0
+        lines.append("- plates, vertical peak per foot: " + ", ".join(
+            f"{s} {np.nanmax(f[:, 1]) / w:.2f} BW ({', '.join(measured.plates[s])})"
+            for s, f in plates.force.items()))
     if compare:
         against = "truth" if truth is not None else "reference"
         lines += ["", f"| coordinate | RMS vs {against} [deg] | max [deg] |", "|---|---|---|"]

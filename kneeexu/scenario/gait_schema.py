@@ -61,6 +61,10 @@ class GaitIK:
     # Another tool's IK of the same trial (.mot, degrees), plotted and compared beside ours by
     # coordinate name (subject01: OpenSim's own result).
     reference: Optional[Path] = field(default=None, metadata={"exists": True})
+    # The trial's force plates (.mot) and the ExternalLoads file assigning them to the feet:
+    # the measured force per foot, written beside the predicted one on the IK's clock.
+    grf: Optional[Path] = field(default=None, metadata={"exists": True})
+    external_loads: Optional[Path] = field(default=None, metadata={"exists": True})
     # The subject's mass: the scaled segments' masses are scaled to it (none: the model's × s³).
     subject_mass: Optional[float] = field(default=None, metadata=_q("t", positive=True))
     walk: NormativeWalk = field(default_factory=NormativeWalk)

@@ -48,6 +48,17 @@ def test_subject01_script_scales_and_tracks_the_trial(tmp_path, shared_data):
     rms = np.sqrt(np.nanmean(np.concatenate([v for k, (u, v) in res.items() if k != "time"]) ** 2))
     # OpenSim's own IK on this trial reaches 22 mm RMS (benchmarks/gait_ik.py --peer).
     assert rms < 25.0
+    # The plates' force per foot on the IK's clock (60 Hz markers, 600 Hz plates).
+    feet = read_table(run / "measured_foot_forces.csv")
+    t = feet["time"][1]
+    assert len(t) == len(res["time"][1])
+    from kneeexu.io.grf import foot_loads
+    d = shared_data / "opensim_subject01"
+    raw = foot_loads(d / "subject01_walk1_grf.mot", d / "subject01_walk1_grf.xml")
+    window = (raw.time >= t[0]) & (raw.time <= t[-1])
+    for side in "rl":
+        assert np.nanmax(feet[f"foot_{side}_y"][1]) == pytest.approx(
+            raw.force[side][window, 1].max(), rel=0.05)
 
 
 @pytest.mark.shared_data
