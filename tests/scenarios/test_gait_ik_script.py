@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from kneeexu.io.grf import foot_loads
 from kneeexu.io.mot import read_mot
 from kneeexu.paths import shared_data_dir
 from kneeexu.results import read_table
@@ -35,24 +36,27 @@ def test_script_writes_outputs(tmp_path):
     assert unit == "deg" and 3.0 < flexion.max() < 25.0
 
 
-@pytest.mark.shared_data
-def test_subject01_script_scales_and_tracks_the_trial(tmp_path, shared_data):
+def _osim_run(tmp_path, yaml: str, end_time: float):
+    """A short run of an .osim variant: its run folder, angles, muscle lengths, marker RMS."""
     script = load_script("gait_ik")
-    run = script.main(script.HERE / "gait_ik_subject01.yaml", run="short", root=tmp_path,
-                      progress=lambda s: None, overrides={"experiment": {"end_time": 0.7}})
-    angles = read_mot(run / "joint_angles.mot")
-    assert "knee_angle_r" in angles.columns and "hip_flexion_l" in angles.columns
-    muscles = read_mot(run / "muscle_lengths.sto")
-    assert "bifemlh_r" in muscles.columns and 0.2 < muscles.column("bifemlh_r").mean() < 0.6
+    run = script.main(script.HERE / yaml, run="short", root=tmp_path, progress=lambda s: None,
+                      overrides={"experiment": {"end_time": end_time}})
     res = read_table(run / "marker_residuals.csv")
     rms = np.sqrt(np.nanmean(np.concatenate([v for k, (u, v) in res.items() if k != "time"]) ** 2))
+    return run, read_mot(run / "joint_angles.mot"), read_mot(run / "muscle_lengths.sto"), rms, res
+
+
+@pytest.mark.shared_data
+def test_subject01_script_scales_and_tracks_the_trial(tmp_path, shared_data):
+    run, angles, muscles, rms, res = _osim_run(tmp_path, "gait_ik_subject01.yaml", 0.7)
+    assert "knee_angle_r" in angles.columns and "hip_flexion_l" in angles.columns
+    assert "bifemlh_r" in muscles.columns and 0.2 < muscles.column("bifemlh_r").mean() < 0.6
     # OpenSim's own IK on this trial reaches 22 mm RMS (benchmarks/gait_ik.py --peer).
     assert rms < 25.0
     # The plates' force per foot on the IK's clock (60 Hz markers, 600 Hz plates).
     feet = read_table(run / "measured_foot_forces.csv")
     t = feet["time"][1]
     assert len(t) == len(res["time"][1])
-    from kneeexu.io.grf import foot_loads
     d = shared_data / "opensim_subject01"
     raw = foot_loads(d / "subject01_walk1_grf.mot", d / "subject01_walk1_grf.xml")
     window = (raw.time >= t[0]) & (raw.time <= t[-1])
@@ -63,15 +67,9 @@ def test_subject01_script_scales_and_tracks_the_trial(tmp_path, shared_data):
 
 @pytest.mark.shared_data
 def test_lenhart_script_runs_her_walk_on_her_model(tmp_path, shared_data):
-    script = load_script("gait_ik")
-    run = script.main(script.HERE / "gait_ik_lenhart.yaml", run="short", root=tmp_path,
-                      progress=lambda s: None, overrides={"experiment": {"end_time": 0.4}})
-    angles = read_mot(run / "joint_angles.mot")
+    run, angles, muscles, rms, _ = _osim_run(tmp_path, "gait_ik_lenhart.yaml", 0.4)
     assert "knee_flex_r" in angles.columns and "ankle_flex_l" in angles.columns
-    muscles = read_mot(run / "muscle_lengths.sto")
     assert len(muscles.columns) == 44
-    res = read_table(run / "marker_residuals.csv")
-    rms = np.sqrt(np.nanmean(np.concatenate([v for k, (u, v) in res.items() if k != "time"]) ** 2))
     assert rms < 20.0   # the model's markers were placed on this subject: 12 mm over the trial
     # Her MRI knee inside her body: its Grood–Suntay flexion is the body's knee coordinate.
     knee = read_table(run / "knee_kinematics.csv")
