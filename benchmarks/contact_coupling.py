@@ -17,7 +17,7 @@ Ratios are loads / this row. Compile time is excluded (one warm-up run per coupl
 
 A second table (``--newton-n``, default 100; 0 skips it) repeats the batched coupling with other
 Newton settings than the builder's (``maxModifiedNewtonIterations`` 3, see
-kneeexu/mbs/solver.py): ``maxmod8`` is Exudyn's default 8 (the builder's before issue 3),
+kneeexu/mbs/solver.py): ``maxmod8`` is Exudyn's default 8 (the builder's before it was measured here),
 ``jac/step`` updates the Jacobian every step (``modifiedNewtonJacUpdatePerStep``), ``maxmod1``
 allows 1 modified iteration before a Jacobian update.
 

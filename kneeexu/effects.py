@@ -2,7 +2,7 @@
 
 An effect turns parameter values into scenario overrides (the nested mapping
 :func:`kneeexu.scenario.load` takes), so the same model code runs with or without it, and the
-residual loop (issue 5) can fit, rank and apply effects without knowing what they change.
+residual loop (kneeexu.attribution) can fit, rank and apply effects without knowing what they change.
 Parameters are in internal units (mm, s, N, [-]) with bounds; every effect has neutral values
 that leave the scenario as it is. A comparison effect (``adjust`` given) changes how predictions
 are compared with measurements (a clock offset, a measurement frame offset), not the model: its

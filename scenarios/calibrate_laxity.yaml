@@ -1,4 +1,4 @@
-# Zero-load-length calibration on a laxity test (issue 4, the source's chapter 2), on the
+# Zero-load-length calibration on a laxity test (the source's chapter 2), on the
 # generated default knee. The laxity test itself is synthetic: a virtual lab records a truth knee
 # moved through its envelope by a virtual examiner (kneeexu.experiments.laxity_calibration).
 # Knee, ligament stiffness and contact laws come from the passive-flexion scenario; only the 12

@@ -1,4 +1,4 @@
-# Close the loop on measured knee kinematics (issue 5): the Lenhart knee driven by the
+# Close the loop on measured knee kinematics: the Lenhart knee driven by the
 # dynamic-MRI experiments of its own subject (passive, inertial and elastic loading, cyclic
 # flexion 5-45 deg at 0.5 Hz; ../shared/data/jam_healthy_knee), compared with the measured
 # tibiofemoral and patellofemoral Grood-Suntay kinematics; the residual loop then looks for the

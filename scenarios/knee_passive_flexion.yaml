@@ -1,4 +1,4 @@
-# Passive flexion of the anatomical knee on the generated default knee (issue 3).
+# Passive flexion of the anatomical knee on the generated default knee.
 # Every value is the source model's (../shared/docs/source-model.md, "Knee") unless a comment
 # says otherwise. The Lenhart variant is knee_passive_flexion_lenhart.yaml (extends this file).
 name: knee_passive_flexion

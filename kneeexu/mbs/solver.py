@@ -32,7 +32,7 @@ DEFAULT_NEWTON_ABS_TOL = 1e-6
 # count passes maxModifiedNewtonIterations (or convergence is poor: contraction > 0.5 from the
 # third iteration on). With Exudyn's 8 a step runs up to 9 iterations on a Jacobian from many
 # steps before; with 3 the Jacobian is renewed after 4 iterations that have not converged.
-# Measured, same (shared, noisy) machine, medians, after the contact kernel's speed-up (issue 3):
+# Measured, same (shared, noisy) machine, medians, with the compiled batched contact kernel:
 #   benchmarks/contact_coupling.py, 100 wedge pairs, batched analytic contact Jacobian, 0.2 s:
 #     8: 3,150-4,030 µs/step at 8.6 iterations/step and 8 Jacobians; 3: 1,530-2,060 µs/step,
 #     3.4 it/step, 25 Jacobians; 2: 1,660-2,180 (3.2 it/step, 36 Jacobians); 1: 1,330-1,960;
