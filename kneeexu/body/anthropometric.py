@@ -209,7 +209,9 @@ def describe_anthropometric(body, name: str = "anthropometric") -> BodyModel:
             inertia=tuple(map(tuple, np.eye(3) * _TALUS_INERTIA)),
             ellipsoid=Ellipsoid((5.0, 5.0, 5.0)))
 
-    joints, bushings, sites = _joints(body, lm, L_foot, segments)
+    joints, sites = _joints(body, lm)
+    skin_segments, bushings = _skin(body, lm, L_foot)
+    segments.update(skin_segments)
     extra = sum(s.mass for n, s in segments.items() if n.startswith(("talus", "skin")))
     notes = (f"anthropometric body: {body.sex}, {H:.1f} mm, {M * 1e3:.2f} kg; {cite}; "
              f"mean density {rho * 1e12:.0f} kg/m³ over {len(parts)} ellipsoids "
@@ -220,7 +222,7 @@ def describe_anthropometric(body, name: str = "anthropometric") -> BodyModel:
                      notes=notes)
 
 
-def _joints(body, lm, L_foot, segments):
+def _joints(body, lm):
     springs = dict(stiffness=body.joints.stiffness, damping=body.joints.damping)
     joints: list[Joint] = []
 
@@ -230,9 +232,7 @@ def _joints(body, lm, L_foot, segments):
     spherical("lumbar", "pelvis", "lower_torso", lm["OMPH"])
     spherical("thoracic", "lower_torso", "upper_torso", lm["XYPH"])
     spherical("neck", "upper_torso", "head_neck", lm["SUPR"])
-    bushings: list[Bushing] = []
     sites: dict[str, Site] = {}
-    skin = body.skin
     for side in SIDES:
         s = f"_{side}"
         spherical("sternoclavicular" + s, "upper_torso", "scapula" + s, lm["SCJ" + s])
@@ -261,6 +261,16 @@ def _joints(body, lm, L_foot, segments):
         joints.append(Joint("mtp" + s, "revolute", "rear_foot" + s, "toes" + s, tuple(lm["MTP" + s]),
                             ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
                             stiffness=body.toe.stiffness, damping=body.toe.damping))
+    return tuple(joints), sites
+
+
+def _skin(body, lm, L_foot) -> tuple[dict, tuple]:
+    """The five skin parts under each foot: small bodies on six-axis bushings to the rear foot
+    (heel, mid-foot, ball) and the toes (toes, tip), resting on the floor in the build pose."""
+    skin = body.skin
+    segments, bushings = {}, []
+    for side in SIDES:
+        s = f"_{side}"
         x_heel = lm["HEEL" + s][0]
         for part, foot_part, frac, width in SKIN_PARTS:
             frac = body.toe.position + frac if frac < 0 else frac
@@ -272,9 +282,9 @@ def _joints(body, lm, L_foot, segments):
                                    inertia=tuple(map(tuple, ball)),
                                    ellipsoid=Ellipsoid((SKIN_RADIUS, SKIN_RADIUS, r)))
             bushings.append(Bushing(nm + "_bushing", foot_part + s, nm, tuple(at), skin.stiffness,
-                                    skin.damping,
-                                    skin.rotational_stiffness, skin.rotational_damping))
-    return tuple(joints), tuple(bushings), sites
+                                    skin.damping, skin.rotational_stiffness,
+                                    skin.rotational_damping))
+    return segments, tuple(bushings)
 
 
 def mass_report(model: BodyModel) -> list[dict]:

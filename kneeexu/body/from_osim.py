@@ -16,42 +16,15 @@ types are refused. The root (the child of the ground joint) is free.
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..errors import InputError
-from ..io.osim import OsimModel, rotation_xyz
+from ..io.osim import OsimModel
+from ..io.osim_joints import axis_rotation, axis_value, joint_placement
 from .ellipsoid import Ellipsoid, from_gyration
 from .model import BodyModel, Joint, Segment, Site
 from .muscles import paths_from_osim
 
 _GROUND = "ground"
-
-
-def _axis_value(ax, q: float) -> float:
-    f = ax.function
-    if f.supported:
-        return f.value(q)
-    if f.x is not None and f.y is not None and len(f.x) >= 2:
-        # OpenSim's SimmSpline is a natural cubic spline through its knots.
-        return float(CubicSpline(f.x, f.y, bc_type="natural")(q))
-    raise InputError(f"transform axis '{ax.name}' has a function kneeexu cannot evaluate",
-                     expected="Constant, LinearFunction or a spline with knots", got=f.type)
-
-
-def _joint_motion(joint, values: dict):
-    """(R, t) of the child frame in the parent frame at ``values`` (OpenSim's order: rotations
-    about successively rotated axes, translations along parent-frame axes)."""
-    rot, trans = np.eye(3), np.zeros(3)
-    for ax in joint.spatial_transform:
-        q = values[ax.coordinates[0]] if ax.coordinates else 0.0
-        v = _axis_value(ax, q)
-        a = np.asarray(ax.axis, float) / np.linalg.norm(ax.axis)
-        if ax.is_rotation:
-            k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-            rot = rot @ (np.eye(3) + np.sin(v) * k + (1 - np.cos(v)) * (k @ k))
-        else:
-            trans = trans + v * a
-    return rot, trans
 
 
 def _completed(axes) -> tuple:
@@ -73,18 +46,10 @@ def _ellipsoid(mass: float, inertia: np.ndarray) -> Ellipsoid:
 
 
 def _place(joint, parent_pose, values):
-    """(the joint's parent frame, moved to its centre), (the child body's frame), global.
-    A CustomJoint turns its child about the translated origin: the centre is the parent
-    frame's origin plus the joint's translation (gait2354's knee: a spline of the angle, 0.4 m
-    down from the femur's origin at the hip)."""
+    """(the joint's parent frame at its centre), (the child body's frame), both global."""
     rp, tp = parent_pose
-    r_off, t_off = rotation_xyz(joint.parent.orientation), np.asarray(joint.parent.translation)
-    rc, tc = rotation_xyz(joint.child.orientation), np.asarray(joint.child.translation)
-    rj, tj = _joint_motion(joint, values)
-    r_frame, t_frame = rp @ r_off, tp + rp @ t_off          # the joint's parent frame
-    r_child = r_frame @ rj @ rc.T
-    t_child = t_frame + r_frame @ (tj - rj @ rc.T @ tc)
-    return (r_frame, t_frame + r_frame @ tj), (r_child, t_child)
+    (r_frame, centre), (r_child, t_child) = joint_placement(joint, values, splines=True)
+    return (rp @ r_frame, tp + rp @ centre), (rp @ r_child, tp + rp @ t_child)
 
 
 def default_frames(model: OsimModel) -> tuple[dict, dict]:
@@ -181,9 +146,9 @@ def describe_osim(model: OsimModel, *, stiffness: float, damping: float, name: s
                     coords.append(ax.coordinates[0])
                 elif ax.coordinates:
                     frozen.append(f"{ax.name} ({f.type} of {ax.coordinates[0]})")
-                v = _axis_value(ax, values[ax.coordinates[0]] if ax.coordinates else 0.0)
-                k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-                r_acc = r_acc @ (np.eye(3) + np.sin(v) * k + (1 - np.cos(v)) * (k @ k))
+                v = axis_value(ax, values[ax.coordinates[0]] if ax.coordinates else 0.0,
+                               splines=True)
+                r_acc = r_acc @ axis_rotation(a, v)
             if frozen:
                 notes.append(f"{j.name}: {', '.join(frozen)} frozen at the build pose")
             kind = ("fixed", "revolute", "universal", "spherical")[len(axes)]
@@ -227,7 +192,4 @@ def root_pose(model: OsimModel, values: dict) -> tuple[np.ndarray, np.ndarray]:
     their defaults): the ground joint's motion, e.g. from an IK .mot's pelvis coordinates."""
     q = {c.name: c.default_value for c in model.coordinates.values()} | dict(values)
     joint = next(j for j in model.joints.values() if j.parent.body == _GROUND)
-    r_off, t_off = rotation_xyz(joint.parent.orientation), np.asarray(joint.parent.translation)
-    rc, tc = rotation_xyz(joint.child.orientation), np.asarray(joint.child.translation)
-    rj, tj = _joint_motion(joint, q)
-    return r_off @ rj @ rc.T, t_off + r_off @ (tj - rj @ rc.T @ tc)
+    return joint_placement(joint, q, splines=True)[1]

@@ -23,13 +23,13 @@ import numpy as np
 from exudyn import itemInterface as eii
 
 from ..mbs import DEFAULT_GRAVITY, Handles, assemble_system, build
+from ..mbs.bodies import body_state
 from ..mbs.drivers import FlexionDriverHandle, add_driver_sensors, add_flexion_driver
 from ..mbs.follower import FollowerForce, add_follower_forces, update_follower_forces
 from ..errors import InputError
 from ..knee.model import KneeModel
 from ..parts import Parts
 
-OVT = exu.OutputVariableType
 FEMUR, TIBIA, PATELLA = "femur", "tibia", "patella"
 
 
@@ -84,15 +84,7 @@ class KneeSystem:
     def body_state(self, name: str, configuration=exu.ConfigurationType.Current):
         """((position [mm], rotation), (velocity [mm/s], angular velocity [rad/s])) of a body
         in ``configuration`` (default: the current one), all global."""
-        h = self.handles[name]
-        if h.fixed:
-            return ((np.asarray(h.reference_position, float),
-                     np.asarray(h.reference_rotation, float)), (np.zeros(3), np.zeros(3)))
-        out = self.mbs.GetNodeOutput
-        return ((np.asarray(out(h.node, OVT.Position, configuration)),
-                 np.asarray(out(h.node, OVT.RotationMatrix, configuration)).reshape(3, 3)),
-                (np.asarray(out(h.node, OVT.Velocity, configuration)),
-                 np.asarray(out(h.node, OVT.AngularVelocity, configuration))))
+        return body_state(self.mbs, self.handles[name], configuration)
 
     def contact_result(self, pair: str, configuration=exu.ConfigurationType.Current):
         """The full contact result (per point pressure and forces) of contact pair ``pair``

@@ -178,7 +178,8 @@ def tibia_r_in_tibia(osim=None) -> tuple[np.ndarray, np.ndarray]:
     kneeexu's tibia body) from the weld joint of ``lenhart2015.osim`` (default: the shared
     copy): identity and (6, 0, 0) mm."""
     from ..paths import jam_knee_dir
-    from .osim import child_pose_in_parent_body, read_osim
+    from .osim import read_osim
+    from .osim_joints import child_pose_in_parent_body
 
     path = Path(osim) if osim is not None else jam_knee_dir() / "lenhart2015.osim"
     model = read_osim(path)

@@ -31,6 +31,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..units import parse_unit
+from .osim_joints import angles_xyz, rotation_xyz
 
 _LENGTH = parse_unit("m").factor
 _MASS = parse_unit("kg").factor
@@ -62,25 +63,6 @@ def _frozen(values) -> np.ndarray:
     a = np.array(values, dtype=float)
     a.flags.writeable = False
     return a
-
-
-def rotation_xyz(angles) -> np.ndarray:
-    """Rotation matrix of OpenSim's body-fixed X-Y-Z Euler angles [rad]: R = Rx(a)·Ry(b)·Rz(c)."""
-    a, b, c = angles
-    ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
-    cc, sc = math.cos(c), math.sin(c)
-    rx = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]])
-    ry = np.array([[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]])
-    rz = np.array([[cc, -sc, 0], [sc, cc, 0], [0, 0, 1]])
-    return rx @ ry @ rz
-
-
-def angles_xyz(r) -> np.ndarray:
-    """Body-fixed X-Y-Z Euler angles [rad] of a rotation matrix (inverts :func:`rotation_xyz`)."""
-    b = math.asin(max(-1.0, min(1.0, r[0, 2])))
-    if abs(r[0, 2]) > 1.0 - 1e-12:  # gimbal lock: only a ± c is defined, put it all in a
-        return np.array([math.atan2(r[2, 1], r[1, 1]), b, 0.0])
-    return np.array([math.atan2(-r[1, 2], r[2, 2]), b, math.atan2(-r[0, 1], r[0, 0])])
 
 
 # ----------------------------------------------------------------------------------------------
@@ -984,40 +966,3 @@ def read_marker_set(path) -> dict[str, Marker]:
         fixed = (e.findtext("fixed") or "false").strip().lower() == "true"
         out[name] = Marker(name, frame.rstrip("/").rsplit("/", 1)[-1], _frozen(loc), frame, fixed)
     return out
-
-
-def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
-    a = np.asarray(axis, float) / np.linalg.norm(axis)
-    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
-
-
-def joint_transform(joint: Joint, values: dict[str, float] | None = None):
-    """Pose of a joint's child frame in its parent frame, ``(R, t)`` [-, mm].
-
-    Coordinates take ``values`` (internal units) or their defaults. A CustomJoint's rotations
-    apply in order about axes of the successively rotated frame (OpenSim's body-fixed sequence);
-    its translations act along parent-frame axes. A WeldJoint is the identity.
-    """
-    values = values or {}
-    q = {c.name: values.get(c.name, c.default_value) for c in joint.coordinates}
-    rot, trans = np.eye(3), np.zeros(3)
-    for ax in joint.spatial_transform:
-        arg = q[ax.coordinates[0]] if ax.coordinates else 0.0
-        v = ax.function.value(arg)
-        if ax.is_rotation:
-            rot = rot @ _axis_rotation(ax.axis, v)
-        else:
-            trans = trans + v * np.asarray(ax.axis, float) / np.linalg.norm(ax.axis)
-    return rot, trans
-
-
-def child_pose_in_parent_body(joint: Joint, values: dict[str, float] | None = None):
-    """Pose ``(R, t)`` of the child *body* frame expressed in the parent *body* frame."""
-    rj, tj = joint_transform(joint, values)
-    rp, tp = rotation_xyz(joint.parent.orientation), np.asarray(joint.parent.translation, float)
-    rc, tc = rotation_xyz(joint.child.orientation), np.asarray(joint.child.translation, float)
-    # parent body <- parent offset <- joint motion <- child offset^-1 <- child body
-    r = rp @ rj @ rc.T
-    t = tp + rp @ (tj - rj @ rc.T @ tc)
-    return r, t

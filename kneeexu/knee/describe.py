@@ -178,7 +178,7 @@ def _extra_strands(scenario, geometry, smith, resolve):
 
 def _pose_in_femur(smith, body: str):
     """(R, t) of smith2019 ``body``'s frame in femur_distal_r's (joints at default coordinates)."""
-    from ..io.osim import child_pose_in_parent_body
+    from ..io.osim_joints import child_pose_in_parent_body
 
     known = {"femur_distal_r": (np.eye(3), np.zeros(3))}
     changed = True

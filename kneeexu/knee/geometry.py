@@ -212,7 +212,8 @@ def lenhart2015(*, femoral_cartilage_thickness: float = 2.0, data_dir: Path | No
     femoral cartilage surface: it is the subchondral bone offset along its vertex normals.
     """
     from ..anatomy.cartilage import offset_surface
-    from ..io.osim import child_pose_in_parent_body, read_osim
+    from ..io.osim import read_osim
+    from ..io.osim_joints import child_pose_in_parent_body
 
     d = Path(data_dir) if data_dir else jam_knee_dir()
     if not d.is_dir():

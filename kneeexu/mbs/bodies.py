@@ -64,14 +64,14 @@ def assign_coordinates(mbs, handle: BodyHandle) -> None:
         handle.coordinates = tuple(int(i) for i in mbs.systemData.GetNodeLTGODE2(handle.node))
 
 
-def body_state(mbs, handle: BodyHandle):
+def body_state(mbs, handle: BodyHandle, configuration=exu.ConfigurationType.Current):
     """((position [mm], rotation body → global), (velocity [mm/s], angular velocity [rad/s]))
-    of a body now, global (its reference pose at rest if fixed)."""
+    of a body in ``configuration``, global (its reference pose at rest if fixed)."""
     if handle.fixed:
         return ((np.asarray(handle.reference_position, float),
                  np.asarray(handle.reference_rotation, float)), (np.zeros(3), np.zeros(3)))
     out = mbs.GetNodeOutput
-    return ((np.asarray(out(handle.node, OVT.Position)),
-             np.asarray(out(handle.node, OVT.RotationMatrix)).reshape(3, 3)),
-            (np.asarray(out(handle.node, OVT.Velocity)),
-             np.asarray(out(handle.node, OVT.AngularVelocity))))
+    return ((np.asarray(out(handle.node, OVT.Position, configuration)),
+             np.asarray(out(handle.node, OVT.RotationMatrix, configuration)).reshape(3, 3)),
+            (np.asarray(out(handle.node, OVT.Velocity, configuration)),
+             np.asarray(out(handle.node, OVT.AngularVelocity, configuration))))

@@ -152,16 +152,8 @@ class ContactCoupling:
             self._cache.popitem(last=False)
         return out
 
-    def commit(self, mbs) -> None:
-        """Between steps: a contact object that keeps state (the floor's friction anchors)
-        updates it from the converged state; cached results, which depend on it, are dropped."""
-        commit = getattr(self.contact, "commit", None)
-        if commit is None:
-            return
-        c = mbs.systemData.GetODE2Coordinates()[self._index]
-        c_t = mbs.systemData.GetODE2Coordinates_t()[self._index]
-        pose_b, vel_b = self._states[1].read(c, c_t)
-        commit(pose_b, vel_b)
+    def forget(self) -> None:
+        """Drop the cached results: the contact object's state changed (a commit)."""
         self._cache.clear()
 
     def load_function(self, which: int):
@@ -199,16 +191,17 @@ def finalize_contact_pair(mbs, handle: ContactHandle) -> None:
 
 def commit_contacts(mbs, handles) -> None:
     """Call from the pre-step function of a model with stateful contacts (the floor): each
-    updates its state from the converged state (loads or batched coupling alike)."""
+    updates its state from the converged state (loads or batched coupling alike), and the
+    coupling drops what it cached before."""
     for h in handles.contacts.values():
-        if isinstance(h.coupling, ContactCoupling):
-            h.coupling.commit(mbs)
-            continue
         commit = getattr(h.coupling.contact, "commit", None)
-        if commit is not None:
-            pose, vel = body_state(mbs, handles[h.spec.body_b])
-            commit(pose, vel)
-            h.coupling.batch.forget_last()   # its cached wrench predates the commit
+        if commit is None:
+            continue
+        commit(*body_state(mbs, handles[h.spec.body_b]))
+        if isinstance(h.coupling, ContactCoupling):
+            h.coupling.forget()
+        else:
+            h.coupling.batch.forget_last()
 
 
 def add_contact_sensors(mbs, handle: ContactHandle) -> None:

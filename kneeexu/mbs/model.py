@@ -72,18 +72,14 @@ def build(mbs, parts: Parts, *, contacts: Mapping[str, object] | None = None,
         handles.add(add_revolute(mbs, spec, handles[spec.body_a], handles[spec.body_b]))
     for spec in parts.fixed:
         add_fixed(mbs, spec, handles[spec.body_a], handles[spec.body_b])
-    # A contact with state committed between steps (the floor's friction anchors; it says
-    # batchable = False) always goes through loads, whose coupling commits it.
-    batched = [p for p in parts.contact_pairs if contact_coupling != "loads"
-               and getattr(contacts[p.contact], "batchable", True)]
-    for spec in parts.contact_pairs:
-        if spec not in batched:
+    if contact_coupling == "loads":
+        for spec in parts.contact_pairs:
             handles.add(add_contact_pair(mbs, spec, contacts[spec.contact],
                                          handles[spec.body_a], handles[spec.body_b]))
-    if batched:
+    elif parts.contact_pairs:
         batch = ContactBatch(jacobian="numerical" if contact_coupling == "batched_numerical"
                              else "analytic")
-        for spec in batched:
+        for spec in parts.contact_pairs:
             handles.add(batch.add_pair(spec, contacts[spec.contact], handles[spec.body_a],
                                        handles[spec.body_b]))
         batch.add_to_mbs(mbs)

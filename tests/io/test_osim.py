@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from kneeexu.errors import InputError
-from kneeexu.io.osim import angles_xyz, read_marker_set, read_osim, rotation_xyz
+from kneeexu.io.osim import read_marker_set, read_osim
+from kneeexu.io.osim_joints import angles_xyz, rotation_xyz
 
 TINY = Path(__file__).parent / "data" / "tiny.osim"
 

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from kneeexu.io.osim import child_pose_in_parent_body, read_osim
+from kneeexu.io.osim import read_osim
+from kneeexu.io.osim_joints import child_pose_in_parent_body
 
 from .test_osim import opensim_model
 
