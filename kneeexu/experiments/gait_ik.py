@@ -375,5 +375,7 @@ def settle_knee(knee, scenario, flexion: float, progress=print, settle: float = 
     out = {}
     for b in knee.parts.bodies:
         (p, r), _ = run.system.body_state(b.name)
-        out[b.name] = (r, p)
+        # Re-orthonormalised: Euler parameters drift off unit length by ~1e-9 in a settle,
+        # and the part's start pose must be a rotation to 1e-9.
+        out[b.name] = (Rotation.from_matrix(r).as_matrix(), p)
     return out

@@ -129,13 +129,14 @@ class MuscleGains:
 class ForwardDynamics:
     """Forward dynamics after the IK: every revolute torque-driven by the joint PID towards the
     IK's angles, the pelvis on the stabiliser, the floor on, the plates never applied.
-    ``right_leg``: ``muscles`` (the source's: the right hip, knee, ankle, subtalar and toe
-    joints keep only their passive springs, the right leg's muscles drive them by PID on
-    length) or ``torques`` (PID on those joints too; an anatomical knee has no revolute to
-    drive, so it needs ``muscles``)."""
+    ``right_leg``: ``muscles`` (the source's: the ``muscle_joints`` — the right hip, knee and
+    ankle — keep only their passive springs and the right leg's muscles drive them by PID on
+    length; the right subtalar and toe joints stay torque-driven, as every other joint) or
+    ``torques`` (PID on those joints too; an anatomical knee has no revolute to drive, so it
+    needs ``muscles``)."""
 
     right_leg: Literal["muscles", "torques"] = "muscles"
-    muscle_joints: tuple[str, ...] = ("hip_r", "knee_r", "ankle_r", "subtalar_r", "mtp_r")
+    muscle_joints: tuple[str, ...] = ("hip_r", "knee_r", "ankle_r")
     muscles: MuscleGains = field(default_factory=MuscleGains)
     joints: JointPIDGains = field(default_factory=JointPIDGains)
     stabiliser: Stabiliser = field(default_factory=Stabiliser)
