@@ -218,3 +218,25 @@ def settled_start(attached: AttachedKnee, model: BodyModel, poses: dict, velocit
             r0, t0 = (np.asarray(x, float) for x in out_p[seg])
             out_v[name] = (tuple(v + np.cross(w, out_p[name][1] - t0)), tuple(w))
     return out_p, out_v
+
+
+def on_knee_patella(muscles, model: BodyModel, attached: AttachedKnee) -> tuple:
+    """``muscles`` with their patella points (``MusclePath.on_patella``, given on a segment of
+    ``model`` in its build pose) carried by the attached knee's patella, where they sit in the
+    build pose: the quadriceps then pulls the patella, and the knee's patellar tendon the
+    tibia. Only the right leg has muscles; a left knee leaves them as they are."""
+    if attached.side != "r":
+        return tuple(muscles)
+    spec = next(b for b in attached.knee.parts.bodies if b.name == PATELLA)
+    rot, pos = attached.build_pose(spec)
+    name = attached.name(PATELLA)
+    out = []
+    for m in muscles:
+        pts = list(m.points)
+        for i in m.on_patella:
+            seg, local = pts[i]
+            x = np.asarray(model.segments[seg].origin, float) + np.asarray(local, float)
+            pts[i] = (name, tuple(float(v) for v in rot.T @ (x - pos)))
+        out.append(dataclasses.replace(m, points=tuple(pts), on_patella=()) if m.on_patella
+                   else m)
+    return tuple(out)

@@ -6,12 +6,15 @@ that takes the Lenhart joint centre at the segment's proximal end to the body's,
 ratio of the segment's length in the two models (pelvis: the hip-centre spacing; thigh: hip to
 knee; shank and talus: knee to ankle; foot parts: subtalar centre to the metatarsophalangeal
 joint). Both models stand in their build pose with the same axes (x anterior, y up, z right),
-so no rotation is needed. The patella's points ride on the shank: the patellar tendon is about
-inextensible, so a quadriceps path through the patella keeps its length change; a model that
-has the knee part's patella could carry them there instead (not done).
+so no rotation is needed. The patella's points are placed with the shank and marked
+(``MusclePath.on_patella``): a body with the anatomical knee part carries them on its patella,
+so the quadriceps pulls through the patellar tendon; a hinge or spherical knee carries them on
+the shank (the tendon is about inextensible, so the path keeps its length change).
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 
@@ -32,6 +35,7 @@ _BODY_MAP = {
     "calcn_r": ("rear_foot_r", "subtalar_r", "STJ_r"),
     "toes_r": ("toes_r", "mtp_r", "MTP_r"),
 }
+_PATELLA = "@patella"   # a mark while mapping: the point is the patella's
 # Segment -> (Lenhart joints, body landmarks) whose distance gives its scale.
 _LENGTHS = {
     "pelvis": (("hip_r", "hip_l"), ("HJC_r", "HJC_l")),
@@ -66,4 +70,15 @@ def lenhart_muscles(model: BodyModel, osim) -> tuple[MusclePath, ...]:
         at = lm[landmark] + scale[seg] * (p - origin_len)
         return seg, at - np.asarray(model.segments[seg].origin)
 
-    return paths_from_osim(osim, place)
+    def marked(body, location):   # the patella's points: placed with the shank, marked
+        placed = place(body, location)
+        if placed is None or body != "patella_r":
+            return placed
+        return _PATELLA, placed
+
+    out = []
+    for m in paths_from_osim(osim, marked):
+        on = tuple(i for i, (s, _) in enumerate(m.points) if s == _PATELLA)
+        pts = tuple((p[0], tuple(p[1])) if s == _PATELLA else (s, p) for s, p in m.points)
+        out.append(dataclasses.replace(m, points=pts, on_patella=on))
+    return tuple(out)

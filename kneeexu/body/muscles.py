@@ -20,7 +20,9 @@ from .kinematics import point_positions
 @dataclass(frozen=True)
 class MusclePath:
     """``points``: (segment, point [mm] in the segment frame) from origin to insertion;
-    ``max_force`` [N]; ``optimal_fiber_length`` and ``tendon_slack_length`` [mm]."""
+    ``max_force`` [N]; ``optimal_fiber_length`` and ``tendon_slack_length`` [mm];
+    ``on_patella``: the points (indices) that belong on the patella, carried by the segment
+    given until a knee part's patella takes them (:func:`.knee_part.on_knee_patella`)."""
 
     name: str
     points: tuple
@@ -28,6 +30,7 @@ class MusclePath:
     optimal_fiber_length: float
     tendon_slack_length: float
     notes: tuple[str, ...] = ()
+    on_patella: tuple[int, ...] = ()
 
     @property
     def segments(self) -> tuple[str, ...]:

@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation
 
 from ..body.kinematics import coordinates, point_positions, segment_poses
 from ..body.model import revolute_names
-from ..body.knee_part import attach_knee, carried_poses, settled_start
+from ..body.knee_part import attach_knee, carried_poses, on_knee_patella, settled_start
 from ..body.muscles import path_lengths
 from ..body.parts import body_parts, posed
 from ..errors import InputError
@@ -237,7 +237,7 @@ def run(model, pairing: Pairing, targets: Targets, cfg, *, knee=None, solver=Non
         v[:, 0] += clock0
         keep[k] = v[v[:, 0] >= t_out - 1e-9]
     result = _collect(model, bp, pairing, targets, keep, first, completed, message, wall, steps,
-                      newton)
+                      newton, knee_muscles(model, [att for att, _, _ in attached]))
     for att, coordinate, sign in attached:
         kin = knee_kinematics(knee, keep, att.suffix)
         result.knee |= {mirrored_name(body, att.suffix): v for body, v in kin.items()}
@@ -323,7 +323,8 @@ def _with_lead_in(model, pairing, targets, first: PoseFit, second: PoseFit, lead
             fits[0], fits[1] if len(fits) > 1 else first)
 
 
-def _collect(model, bp, pairing, targets, data, first, completed, message, wall, steps, newton):
+def _collect(model, bp, pairing, targets, data, first, completed, message, wall, steps, newton,
+             muscles=()):
     pelvis = data["pelvis/position"]
     tk = pelvis[:, 0]
     coords = {}
@@ -342,16 +343,26 @@ def _collect(model, bp, pairing, targets, data, first, completed, message, wall,
     notes = [f"marker {mk} off from {a:.3f} to {b:.3f} s (gap not bridged)"
              for mk, a, b in targets.off]
     # Muscle lengths from the recorded poses of the segments (and knee bodies) they cross.
+    paths = muscles or model.muscles
     poses = {}
-    for m in model.muscles:
+    for m in paths:
         for seg in m.segments:
             if seg not in poses and f"{seg}/position" in data:
                 poses[seg] = (data[f"{seg}/rotation"][:, 1:].reshape(-1, 3, 3),
                               data[f"{seg}/position"][:, 1:])
-    muscles = path_lengths([m for m in model.muscles if set(m.segments) <= set(poses)], poses)
+    muscles = path_lengths([m for m in paths if set(m.segments) <= set(poses)], poses)
     return IKResult(tk, coords, rot, pelvis[:, 1:], [m.name for m in pairing.model], res, first,
                     completed, message, wall, steps, newton, notes, sensor_data=data,
                     muscle_lengths=muscles)
+
+
+def knee_muscles(model, attached) -> tuple:
+    """The body's muscles with the patella's points on the attached knee parts' patella (the
+    IK's recorded lengths and the forward dynamics' paths must be the same paths)."""
+    muscles = tuple(model.muscles)
+    for att in attached:
+        muscles = on_knee_patella(muscles, model, att)
+    return muscles
 
 
 def settle_knee(knee, scenario, flexion: float, progress=print, settle: float = 0.2,

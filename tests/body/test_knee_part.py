@@ -6,7 +6,7 @@ import pytest
 
 from kneeexu import scenario
 from kneeexu.body import describe_body
-from kneeexu.body.knee_part import attach_knee
+from kneeexu.body.knee_part import attach_knee, on_knee_patella
 from kneeexu.body.parts import body_parts
 from kneeexu.errors import InputError
 from kneeexu.knee import describe_knee
@@ -64,3 +64,27 @@ def test_a_side_the_body_has_no_knee_for_is_refused(two_knees):
     model, knee, bp, _, _ = two_knees
     with pytest.raises(InputError, match="side 'x'"):
         attach_knee(bp, model, knee, "x")
+
+
+def test_the_quadriceps_pull_the_knee_parts_patella(two_knees):
+    # The body's muscles come from lenhart2015 (shared data): its quadriceps' patella points
+    # go onto the right knee part's patella, each where it sat in the build pose; the other
+    # points and muscles stay; the left knee (no muscles on that leg) changes nothing.
+    model, knee, _, right, left = two_knees
+    moved = on_knee_patella(model.muscles, model, right)
+    assert sorted(m.name for m in model.muscles if m.on_patella) == [
+        "recfem_r", "vasint_r", "vaslat_r", "vasmed_r"]
+    spec = next(b for b in knee.parts.bodies if b.name == "patella")
+    rot, pos = right.build_pose(spec)
+    for before, after in zip(model.muscles, moved):
+        assert not after.on_patella
+        for i, ((s0, p0), (s1, p1)) in enumerate(zip(before.points, after.points)):
+            if i in before.on_patella:
+                assert s1 == right.name("patella")
+                was = np.asarray(model.segments[s0].origin) + np.asarray(p0)
+                assert np.allclose(pos + rot @ np.asarray(p1), was, atol=1e-9)
+                # On the patella's front, above the knee centre: the quadriceps tendon.
+                assert 20.0 < p1[0] < 80.0 and 0.0 < p1[1] < 80.0
+            else:
+                assert (s1, p1) == (s0, p0)
+    assert on_knee_patella(model.muscles, model, left) == tuple(model.muscles)
