@@ -41,6 +41,13 @@ def run_ik_study(sc, path: Path, out_dir: Path, progress=print) -> IKStudy:
     if sc.body is None or not isinstance(cfg, GaitIK):
         raise InputError("a gait scenario needs a body: section and a gait experiment kind",
                          file=path, key="body / experiment.kind", expected="gait_ik or gait_fd")
+    if cfg.trial is None and sc.body.model != "anthropometric":
+        # A scenario that changes experiment.kind replaces the whole experiment block, so a
+        # trial set in the scenario it extends is gone: say so, not "unknown coordinates".
+        raise InputError("no experiment.trial: the embedded normative walk is made for the "
+                         "anthropometric body, this body is an .osim model", file=path,
+                         key="experiment.trial", expected="a marker trial (.trc/.c3d); a "
+                         "scenario that changes experiment.kind must repeat the trial keys")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     model = describe_body(sc.body, name=sc.name)

@@ -48,6 +48,17 @@ def foot_forces(sensor_data: dict) -> dict:
     return out
 
 
+def _rms_seen(residuals, axis: int) -> np.ndarray:
+    """RMS [mm] over the seen (finite) residuals along ``axis``; NaN where none was seen (a
+    frame with every marker in a gap, a marker never seen), without numpy's empty-mean warning."""
+    r = np.asarray(residuals, float)
+    seen = np.isfinite(r)
+    count = seen.sum(axis=axis)
+    total = np.where(seen, r, 0.0) ** 2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, np.sqrt(total.sum(axis=axis) / count), np.nan)
+
+
 def contact_events(time, vertical, threshold: float = 20.0) -> list[tuple[float, str]]:
     """(time [s], "on"/"off") where ``vertical`` [N] crosses ``threshold`` (the plates'
     default), at the first sample past the crossing."""
@@ -175,11 +186,11 @@ def write_outputs(run_dir: Path, result, truth=None, body_mass: float | None = N
         run_dir / "joint_angles.png", groups, xlabel="time [s]", ylabel="angle [deg]",
         title="joint angles: IK" + (" vs the generating truth" if truth is not None else "")
         + (" vs the reference IK" if reference is not None else ""))
-    rms = np.sqrt(np.nanmean(result.residuals ** 2, axis=0))
-    order = np.argsort(rms)[::-1]
+    rms = _rms_seen(result.residuals, axis=0)
+    order = np.argsort(np.nan_to_num(rms, nan=-1.0))[::-1]
     paths["residuals_png"] = plots.lines(
         run_dir / "marker_residuals.png", {"RMS over markers": t},
-        {"RMS over markers": np.sqrt(np.nanmean(result.residuals ** 2, axis=1))},
+        {"RMS over markers": _rms_seen(result.residuals, axis=1)},
         xlabel="time [s]", ylabel="marker residual [mm]",
         title="marker residuals; worst: " + ", ".join(
             f"{result.marker_names[j]} {rms[j]:.1f}" for j in order[:4]))

@@ -4,7 +4,7 @@ out."""
 import numpy as np
 import pytest
 
-from kneeexu.experiments.gait_outputs import against_plates, contact_events
+from kneeexu.experiments.gait_outputs import _rms_seen, against_plates, contact_events
 
 
 def test_rms_and_r2_against_the_plates_leave_their_gaps_out():
@@ -26,3 +26,13 @@ def test_contact_events_are_the_threshold_crossings():
     events = contact_events(t, f)
     assert [k for _, k in events] == ["on", "off", "on", "off"]
     np.testing.assert_allclose([x for x, _ in events], [0.2, 0.5, 0.7, 0.9])
+
+
+def test_residual_rms_over_seen_markers_only(recwarn):
+    # A frame with every marker in a gap and a marker never seen give NaN, quietly.
+    r = np.array([[3.0, 4.0, np.nan], [np.nan, np.nan, np.nan]])
+    per_frame = _rms_seen(r, axis=1)
+    assert per_frame[0] == pytest.approx(np.sqrt(12.5)) and np.isnan(per_frame[1])
+    per_marker = _rms_seen(r, axis=0)
+    assert per_marker[:2] == pytest.approx([3.0, 4.0]) and np.isnan(per_marker[2])
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
