@@ -220,13 +220,16 @@ def settled_start(attached: AttachedKnee, model: BodyModel, poses: dict, velocit
     return out_p, out_v
 
 
-def on_knee_patella(muscles, model: BodyModel, attached: AttachedKnee) -> tuple:
+def on_knee_patella(muscles, model: BodyModel, *attached: AttachedKnee) -> tuple:
     """``muscles`` with their patella points (``MusclePath.on_patella``, given on a segment of
-    ``model`` in its build pose) carried by the attached knee's patella, where they sit in the
-    build pose: the quadriceps then pulls the patella, and the knee's patellar tendon the
-    tibia. Only the right leg has muscles; a left knee leaves them as they are."""
-    if attached.side != "r":
+    ``model`` in its build pose) carried by the attached right knee's patella, where they sit
+    in the build pose: the quadriceps then pulls the patella, and the knee's patellar tendon
+    the tibia. The IK's recorded lengths and the forward dynamics' paths use it alike. Only
+    the right leg has muscles: without a right knee part they are left as they are."""
+    right = [a for a in attached if a.side == "r"]
+    if not right:
         return tuple(muscles)
+    attached = right[0]
     spec = next(b for b in attached.knee.parts.bodies if b.name == PATELLA)
     rot, pos = attached.build_pose(spec)
     name = attached.name(PATELLA)

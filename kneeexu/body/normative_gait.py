@@ -76,8 +76,8 @@ def perry_angles(phase) -> dict:
 
 def side_coordinates(model: BodyModel, side: str, clinical: dict, n: int | None = None) -> dict:
     """One leg's clinical angles (hip flexion, knee flexion, ankle dorsiflexion, toe extension
-    [rad]; optionally hip adduction and rotation and subtalar angle, as the right leg's
-    coordinates) as ``model``'s coordinates of that side; missing angles are 0 (``n`` frames)."""
+    [rad]; optionally hip adduction and rotation, as the right leg's coordinates) as
+    ``model``'s coordinates of that side; missing angles are 0 (``n`` frames)."""
     joints = {j.name: j for j in model.joints}
     if n is not None:
         clinical = {k: np.zeros(n) for k in ("hip", "knee", "ankle", "toe")} | clinical
@@ -93,15 +93,12 @@ def side_coordinates(model: BodyModel, side: str, clinical: dict, n: int | None 
     # The rest as the right leg's coordinates; the left's axes are the right's mirrored
     # (a pseudo-vector maps to −S·w with S the reflection in the sagittal plane).
     mirror = np.array([-1.0, -1.0, 1.0])
-    for key, (joint, k) in (("hip_adduction", ("hip", 1)), ("hip_rotation", ("hip", 2)),
-                            ("subtalar", ("subtalar", 0))):
-        if key in clinical:
-            axis = joints[f"{joint}_{side}"].axis_matrix[:, k]
-            right = joints[f"{joint}_r"].axis_matrix[:, k]
-            name = f"{joint}_{side}" if k == 0 and joint == "subtalar" else \
-                f"hip_{side}_{key.split('_')[1]}"
+    for k, what in ((1, "adduction"), (2, "rotation")):
+        if f"hip_{what}" in clinical:
+            axis = joints[f"hip_{side}"].axis_matrix[:, k]
+            right = joints["hip_r"].axis_matrix[:, k]
             sign = 1.0 if side == "r" else float(np.sign(axis @ (mirror * right)))
-            out[name] = clinical[key] * sign
+            out[f"hip_{side}_{what}"] = clinical[f"hip_{what}"] * sign
     return out
 
 
@@ -123,10 +120,10 @@ def joint_angles(model: BodyModel, phase, legs=None) -> dict:
 PELVIS_HARMONICS = 1   # the pelvis height: the step frequency's first harmonic (inverted pendulum)
 REACH_MARGIN = 2.0   # the pelvis's least distance below the stance legs' reach [mm]
 SWING_CLEARANCE = 15.0   # least floor clearance of the swing foot [mm] (minimum toe clearance ~1-2 cm)
-MIN_STANCE_KNEE = np.radians(2.0)
+MIN_STANCE_KNEE = np.radians(2.0)   # the stance knee's least flexion (the pelvis's ceiling)
 # The swing targets' least-squares rest [mm] allowed: Perry's swing foot turns about the
 # inclined ankle axis while its targets keep it upright, which no leg meets exactly.
-SWING_MISS = 5.0   # the stance knee's least flexion (the pelvis's ceiling)
+SWING_MISS = 5.0
 STANCE = 0.62   # fraction of the cycle a foot is on the floor (toe-off at 62 %)
 FOOT_FLAT = (0.14, 0.38, 0.10)   # foot flat from/to (fractions of the cycle), blend width
 
@@ -142,13 +139,8 @@ def _foot_flat_window(phase) -> np.ndarray:
 
 def _floor_points(model: BodyModel):
     """Skin-part bottom points (segment, local point) that touch the floor."""
-    pts = []
-    for name, seg in model.segments.items():
-        if name.startswith("skin_"):
-            half = max(seg.ellipsoid.semi_axes[2] - seg.ellipsoid.semi_axes[0], 0.0)
-            r = seg.ellipsoid.semi_axes[0]
-            pts += [(name, (0.0, -r, dz)) for dz in sorted({-half, half})]
-    return pts
+    return [(name, tuple(pt)) for name in model.segments if name.startswith("skin_")
+            for pt in stance.skin_bottom(model, name)]
 
 
 def _rolling_walk(model: BodyModel, phase, sink: float):
@@ -237,7 +229,7 @@ def _leg_cycle(model: BodyModel, sink: float, samples: int = 400):
         target = swing_path + np.outer(stance.swing_lift(ps, STANCE) * lift, [0, 1, 0, 1])
         q, _ = stance.solve_stance(leg, q_sw, height[sw], target[:, :2], target[:, 2:],
                                    max_miss=SWING_MISS)
-        return q, stance.clearance(leg, q, height[sw], ps, STANCE)
+        return q, stance.clearance(leg, q, height[sw], ps)
 
     lift = 0.0
     for _ in range(3):   # raise the bump until the lowest point in mid swing clears

@@ -45,11 +45,10 @@ def smoothstep(u):
     return u * u * (3.0 - 2.0 * u)
 
 
-def _rz(angle) -> np.ndarray:
+def _turn(angle, v) -> np.ndarray:
+    """The 2-D vector ``v`` turned by ``angle`` (N,) [rad] in the sagittal plane: (N, 2)."""
     c, s = np.cos(angle), np.sin(angle)
-    r = np.zeros(np.shape(angle) + (3, 3))
-    r[..., 0, 0], r[..., 0, 1], r[..., 1, 0], r[..., 1, 1], r[..., 2, 2] = c, -s, s, c, 1.0
-    return r
+    return np.column_stack([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
 class RightLeg:
@@ -58,16 +57,14 @@ class RightLeg:
     def __init__(self, model, to_coordinates):
         self.model = model
         self.to_coordinates = to_coordinates   # clinical angles dict → model coordinates (r)
-        heel = [p for s, p in _skin_points(model, "skin_heel_r")]
-        self.heel_local = ("skin_heel_r", np.mean(heel, axis=0))
+        self.heel_local = ("skin_heel_r", np.mean(skin_bottom(model, "skin_heel_r"), axis=0))
         mtp = {j.name: j for j in model.joints}["mtp_r"]
         foot = model.segments[mtp.parent]
         self.mtp_local = (mtp.parent, np.asarray(mtp.position, float) - np.asarray(foot.origin))
         self.foot = mtp.parent
-        tip = [p for s, p in _skin_points(model, "skin_tip_r")]
-        self.tip_local = ("skin_tip_r", np.mean(tip, axis=0))
-        self.floor_points = [sp for name in model.segments if name.startswith("skin_")
-                             and name.endswith("_r") for sp in _skin_points(model, name)]
+        self.tip_local = ("skin_tip_r", np.mean(skin_bottom(model, "skin_tip_r"), axis=0))
+        self.floor_points = [(name, pt) for name in model.segments if name.startswith("skin_")
+                             and name.endswith("_r") for pt in skin_bottom(model, name)]
         # Standing, the feet's lateral place: kept through the walk (no change of step width).
         h, m, _ = self.points({}, np.zeros(1))
         self.lateral = (float(h[0, 2]), float(m[0, 2]))
@@ -94,11 +91,12 @@ class RightLeg:
                 point_positions(poses, *self.mtp_local), poses)
 
 
-def _skin_points(model, name):
-    seg = model.segments[name]
-    half = max(seg.ellipsoid.semi_axes[2] - seg.ellipsoid.semi_axes[0], 0.0)
-    r = seg.ellipsoid.semi_axes[0]
-    return [(name, np.array([0.0, -r, dz])) for dz in sorted({-half, half})]
+def skin_bottom(model, name: str) -> list[np.ndarray]:
+    """A skin part's bottom points (its segment frame [mm]): the lowest points of its ellipsoid's
+    two end spheres, medial and lateral (one if the ellipsoid is a sphere)."""
+    semi = model.segments[name].ellipsoid.semi_axes
+    half = max(semi[2] - semi[0], 0.0)
+    return [np.array([0.0, -semi[0], dz]) for dz in sorted({-half, half})]
 
 
 def stance_targets(phase, heel_strike, pitch_ic, mtp_offset, tip_offset, toe_off: float):
@@ -119,11 +117,10 @@ def stance_targets(phase, heel_strike, pitch_ic, mtp_offset, tip_offset, toe_off
     u = np.clip((p - TOE_ROCKER) / (toe_off - TOE_ROCKER), 0.0, 1.0)
     toes = -TOE_PITCH * (2.0 * u**2 - u**3)
     mtp_flat = h0 + d
-    mtp = np.where((p < HEEL_ROCKER_END)[:, None],
-                   h0 + np.einsum("nij,j->ni", _rz(heel_rock)[:, :2, :2], d),
-                   mtp_flat - np.einsum("nij,j->ni", _rz(toes)[:, :2, :2], tip) + tip)
+    mtp = np.where((p < HEEL_ROCKER_END)[:, None], h0 + _turn(heel_rock, d),
+                   mtp_flat - _turn(toes, tip) + tip)
     pitch = np.where(p < HEEL_ROCKER_END, heel_rock, fore + toes)
-    heel = mtp - np.einsum("nij,j->ni", _rz(pitch)[:, :2, :2], d)
+    heel = mtp - _turn(pitch, d)
     return heel, mtp, -fore
 
 
@@ -235,7 +232,7 @@ def swing_toe(phase, stance_phase, toe, toe_off: float) -> np.ndarray:
                                      [s(toe_off, k) for k in range(3)], end, (0, 0, 0)), 0.0)
 
 
-def clearance(leg: RightLeg, angles: dict, height, phase, toe_off: float):
+def clearance(leg: RightLeg, angles: dict, height, phase):
     """(least height [mm] of the swing foot's floor points over the floor, the phase where)
     in mid swing (:data:`SWING_WINDOW`: the foot has left the floor, and not begun to meet it)."""
     _, _, poses = leg.points(angles, height)

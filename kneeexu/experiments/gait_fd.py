@@ -19,7 +19,7 @@ import exudyn as exu
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..body.knee_part import attach_knee
+from ..body.knee_part import attach_knee, on_knee_patella
 from ..body.parts import body_parts, posed
 from ..errors import InputError
 from ..knee.mirror import mirrored_name
@@ -30,7 +30,7 @@ from ..mbs.joint_pid import joint_pids, update_joint_pids
 from ..mbs.muscle_pid import add_muscles, muscle_forces, update_muscles
 from ..mbs.solver import ProgressTicks, scenario_tolerances, solve_keeping
 from ..mbs.stabiliser import add_stabiliser, follow_stabiliser, stabiliser_loads
-from .gait_ik import knee_coordinate, knee_kinematics, knee_muscles
+from .gait_ik import knee_coordinate, knee_kinematics
 from .gait_outputs import foot_forces
 from .knee_system import quadriceps_forces
 
@@ -111,7 +111,7 @@ def run(model, ik, cfg, *, knee=None, solver=None, progress=print) -> FDResult:
     free = set()   # the muscle-driven joints' revolutes: only their passive springs
     muscles = []
     notes = []
-    paths = [m for m in knee_muscles(model, [att for att, _, _ in attached])
+    paths = [m for m in on_knee_patella(model.muscles, model, *(att for att, _, _ in attached))
              if m.name in ik.muscle_lengths
              and all(s in handles for s in m.segments)] if by_muscles else []
     if by_muscles and not paths:

@@ -237,7 +237,8 @@ def run(model, pairing: Pairing, targets: Targets, cfg, *, knee=None, solver=Non
         v[:, 0] += clock0
         keep[k] = v[v[:, 0] >= t_out - 1e-9]
     result = _collect(model, bp, pairing, targets, keep, first, completed, message, wall, steps,
-                      newton, knee_muscles(model, [att for att, _, _ in attached]))
+                      newton, on_knee_patella(model.muscles, model,
+                                              *(att for att, _, _ in attached)))
     for att, coordinate, sign in attached:
         kin = knee_kinematics(knee, keep, att.suffix)
         result.knee |= {mirrored_name(body, att.suffix): v for body, v in kin.items()}
@@ -324,7 +325,7 @@ def _with_lead_in(model, pairing, targets, first: PoseFit, second: PoseFit, lead
 
 
 def _collect(model, bp, pairing, targets, data, first, completed, message, wall, steps, newton,
-             muscles=()):
+             paths):
     pelvis = data["pelvis/position"]
     tk = pelvis[:, 0]
     coords = {}
@@ -343,7 +344,6 @@ def _collect(model, bp, pairing, targets, data, first, completed, message, wall,
     notes = [f"marker {mk} off from {a:.3f} to {b:.3f} s (gap not bridged)"
              for mk, a, b in targets.off]
     # Muscle lengths from the recorded poses of the segments (and knee bodies) they cross.
-    paths = muscles or model.muscles
     poses = {}
     for m in paths:
         for seg in m.segments:
@@ -354,15 +354,6 @@ def _collect(model, bp, pairing, targets, data, first, completed, message, wall,
     return IKResult(tk, coords, rot, pelvis[:, 1:], [m.name for m in pairing.model], res, first,
                     completed, message, wall, steps, newton, notes, sensor_data=data,
                     muscle_lengths=muscles)
-
-
-def knee_muscles(model, attached) -> tuple:
-    """The body's muscles with the patella's points on the attached knee parts' patella (the
-    IK's recorded lengths and the forward dynamics' paths must be the same paths)."""
-    muscles = tuple(model.muscles)
-    for att in attached:
-        muscles = on_knee_patella(muscles, model, att)
-    return muscles
 
 
 def settle_knee(knee, scenario, flexion: float, progress=print, settle: float = 0.2,
