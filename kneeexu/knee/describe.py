@@ -27,6 +27,8 @@ Units: mm, t, s, N. No Exudyn here. ``python -m kneeexu.knee <scenario.yaml>`` p
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 from types import MappingProxyType
 
@@ -115,12 +117,26 @@ def _length(geometry, line, poses) -> tuple[float, float]:
     return out[0], out[1]
 
 
+def _shifted(line, shift, name):
+    """The bundle line with its insertion moved by ``shift`` [mm] (its body's frame)."""
+    shift = np.asarray(shift, float)
+    if shift.shape != (3,) or not np.all(np.isfinite(shift)):
+        raise InputError(f"bundle {name}: insertion_shift must be three finite lengths",
+                         key=f"ligaments.bundles.{name}.insertion_shift",
+                         expected="[x, y, z] mm", got=tuple(np.ravel(shift)))
+    if not np.any(shift):
+        return line
+    moved = Attachment(line.insertion.body, line.insertion.point + shift)
+    return dataclasses.replace(line, insertion=moved,
+                               source=f"{line.source}; insertion moved by {shift.tolist()} mm")
+
+
 def _ligaments(scenario, geometry, lines, wedges, seated):
     lig = scenario.ligaments
     resolve = _resolver(wedges)
     specs, lengths, notes = [], {}, []
     for name, bundle in lig.bundles.items():  # names checked by _check_names
-        line = lines[name]
+        line = _shifted(lines[name], bundle.insertion_shift, name)
         (body_a, pa), (body_b, pb) = resolve(line.origin), resolve(line.insertion)
         # Horn and intermeniscal strands keep the imaging pose and rule: smith2019's menisci
         # sit in their own reference pose, not where the meniscus joints put the wedges here

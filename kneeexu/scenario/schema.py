@@ -56,6 +56,10 @@ class Bundle:
     # (l0 = L_imaging / (1 + reference_strain)); calibration later replaces either.
     l0: Optional[float] = field(default=None, metadata=_q("mm", positive=True))
     reference_strain: float = field(default=0.0, metadata={"range": (-0.5, 0.5)})
+    # The insertion moved [mm] in its body's geometry frame (the default knee: the knee frame at
+    # the imaging pose, x anterior, y proximal, z lateral): another subject's anatomy, or a
+    # surgeon's transfer. l0 follows the new imaging length by the same rule.
+    insertion_shift: tuple[float, ...] = field(default=(0.0, 0.0, 0.0), metadata=_q("mm"))
 
 
 @dataclass(frozen=True)
@@ -168,8 +172,12 @@ class ResidualLoop:
     penalty: float = field(default=0.1, metadata={"range": (0.0, 1.0)})
     threshold: float = field(default=0.1, metadata={"range": (0.0, 1.0)})
     significance: float = field(default=5.0, metadata={"nonnegative": True})
+    # Two fold fits of a found effect may differ by this many standard deviations.
+    agreement: float = field(default=3.0, metadata={"positive": True})
     refine_top: int = field(default=2, metadata={"nonnegative": True})
     max_iterations: int = field(default=8, metadata={"nonnegative": True})
+    # Fresh-signature Gauss–Newton steps that end each refinement (and check it converged).
+    restarts: int = field(default=2, metadata={"nonnegative": True})
     max_effects: int = field(default=1, metadata={"positive": True})
     workers: int = field(default=2, metadata={"nonnegative": True})
     # Noise level per channel (internal units: mm, rad); channels not listed are estimated

@@ -375,6 +375,27 @@ def test_lenhart_mapping_report_lists_merged_and_left_out_strands(jam_knee, lenh
 # ------------------------------------------------------------------------------------- errors
 
 
+def test_a_moved_insertion_moves_the_line_and_its_l0(default_geometry, default_model):
+    shift = np.array([4.0, 0.0, -1.5])
+    sc = scenario.load(SCENARIO, overrides={"ligaments": {"l0_pose": "imaging", "bundles": {
+        "ACL_AM": {"insertion_shift": [f"{x} mm" for x in shift]}}}})
+    m = describe_knee(sc, default_geometry)
+    line = default_bundle_lines(default_geometry)["ACL_AM"]
+    poses = default_geometry.reference_poses
+    a = poses[line.origin.body].apply(line.origin.point[None])[0]
+    b = poses[line.insertion.body].apply((line.insertion.point + shift)[None])[0]
+    assert m.bundle_imaging_lengths["ACL_AM"] == pytest.approx(np.linalg.norm(b - a), rel=1e-12)
+    ligs = {lig.name: lig for lig in m.parts.ligaments}
+    strain = sc.ligaments.bundles["ACL_AM"].reference_strain
+    assert ligs["ACL_AM"].l0 == pytest.approx(np.linalg.norm(b - a) / (1 + strain), rel=1e-12)
+    # The other bundles are untouched.
+    assert m.bundle_imaging_lengths["ACL_PL"] == default_model.bundle_imaging_lengths["ACL_PL"]
+    bad = scenario.load(SCENARIO, overrides={"ligaments": {"bundles": {
+        "ACL_AM": {"insertion_shift": ["1 mm", "2 mm"]}}}})
+    with pytest.raises(InputError, match=r"ACL_AM\.insertion_shift"):
+        describe_knee(bad, default_geometry)
+
+
 def test_unknown_bundle_and_quadriceps_line_are_named(default_geometry):
     sc = scenario.load(SCENARIO, overrides={"ligaments": {"bundles": {"ALL": {"stiffness": 1}}}})
     with pytest.raises(InputError, match=r"ligaments\.bundles\.ALL"):
