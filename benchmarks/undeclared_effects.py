@@ -1,12 +1,17 @@
-"""Undeclared effects, larger than the tests: each hidden effect at two sizes (and a clock
-offset, soft-tissue ringing outside the library, and none at all) on the tibiofemoral knee,
-filmed by the virtual lab (0.3 mm noise, dropouts, 0.5 mm skin artifact); the loop must name
-the effect, size it and cut the residual. Prints per case: found, fitted vs truth, sum of
-squares before/after against the noise floor, runs, wall time and the verdict (right effect,
-sized within 10 %; or nothing selected where nothing in the library is hidden); then the loop's wall time
-with 2 worker processes against the serial baseline on one case, side by side.
+"""Undeclared effects under the loop's rules (docs/residual_loop_rules.md): drawn in-library
+effects at seeded random sizes and signs, changes outside the library (a stiffness instead of a
+pre-strain, a restraint that is no candidate, a moved insertion, two at once), and nothing
+hidden at two lab noise levels, on the tibiofemoral knee filmed by the virtual lab (0.3 mm
+noise, dropouts, 0.5 mm skin slide; each case its own lab seed, the floor from 12 controls).
 
-    python benchmarks/undeclared_effects.py [--quick]
+Prints per case: expected, outcome, fitted ± uncertainty (truth), sum of squares before and
+after, the floor, the truth's own sum of squares, runs, wall time and the verdict (in-library:
+named and sized within 10 %; outside: not "found", or "indistinguishable" when the fit is as
+good as the truth; nothing: no selection). Then the coverage (truth inside ±2σ) over the
+in-library cases, and the loop's wall time with 2 worker processes against the serial
+baseline on one case, side by side.
+
+    python benchmarks/undeclared_effects.py [--quick] [--in-library N] [--out-of-library N]
 """
 
 from __future__ import annotations
@@ -15,91 +20,86 @@ import argparse
 import statistics
 import tempfile
 import time
+from collections import Counter
 from pathlib import Path
 
-from kneeexu import effects
-from kneeexu.attribution import Settings, run_loop
-from kneeexu.experiments.flexion_model import FlexionModel, tibia_trajectory
-from kneeexu.experiments.virtual_kinematics import measure
+import numpy as np
+
+from kneeexu.attribution import Settings
+from kneeexu.experiments.loop_cases import (Case, Lab, draw_in_library, draw_out_of_library,
+                                            fitted_text, judge, nothing_hidden)
 from kneeexu.paths import PROJECT_ROOT
 
 SCENARIO = PROJECT_ROOT / "scenarios" / "undeclared_effects.yaml"
-LOOP = FlexionModel(SCENARIO).scenario.experiment.loop
-CASES = [  # (label, model effects, artifacts, expected effect, its truth values)
-    ("cruciates +2 %", {"prestrain_cruciates": {"strain": 0.02}}, {}, "prestrain_cruciates",
-     {"strain": 0.02}),
-    ("cruciates +5 %", {"prestrain_cruciates": {"strain": 0.05}}, {}, "prestrain_cruciates",
-     {"strain": 0.05}),
-    ("collaterals -2 %", {"prestrain_collaterals": {"strain": -0.02}}, {},
-     "prestrain_collaterals", {"strain": -0.02}),
-    ("collaterals +4 %", {"prestrain_collaterals": {"strain": 0.04}}, {},
-     "prestrain_collaterals", {"strain": 0.04}),
-    ("load 10 N anterior", {"tibial_load": {"anterior": 10.0}}, {}, "tibial_load",
-     {"anterior": 10.0, "lateral": 0.0}),
-    ("load 25 N posterior, 10 N lateral", {"tibial_load": {"anterior": -25.0, "lateral": 10.0}},
-     {}, "tibial_load", {"anterior": -25.0, "lateral": 10.0}),
-    ("contact stiffness x0.4", {"contact_stiffness": {"scale": 0.4}}, {}, "contact_stiffness",
-     {"scale": 0.4}),
-    ("clock 40 ms", {}, {"clock_offset": 0.04}, "clock_offset", {"offset": 0.04}),
-    ("ringing 1.5 mm, 3 Hz (outside the library)", {}, {"wobble": (1.5, 3.0)}, None, {}),
-    ("nothing hidden", {}, {}, None, {}),
-]
+SEED = 2026  # the draws: fixed before the first run
 
 
-def measured(case):
-    label, fx, artifacts, _, _ = case
-    truth = FlexionModel(SCENARIO)
-    run = truth.run(effects.overrides(truth.scenario, fx))
-    t, r, p = tibia_trajectory(run)
-    meas = measure(run.system.knee, t, r, p, Path(tempfile.mkdtemp()), **artifacts)
-    meas.pop("tibia_flexion")
-    return meas
-
-
-def one(case, workers=2):
-    meas = measured(case)
-    t0 = time.perf_counter()
-    res = run_loop(FlexionModel(SCENARIO), meas,
-                   Settings.from_scenario(LOOP, workers=workers), progress=lambda _m: None)
-    return res, time.perf_counter() - t0
+def cases(n_in: int, n_out: int, nothing_seeds, lab: Lab) -> list[Case]:
+    rng = np.random.default_rng(SEED)
+    return (draw_in_library(rng, n_in) + draw_out_of_library(rng, n_out, lab.model.scenario)
+            + nothing_hidden(nothing_seeds, (0.3, 0.6)))
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="first three cases, one timing run")
+    ap.add_argument("--quick", action="store_true",
+                    help="3 in-library, 2 outside, 1 nothing-hidden seed, one timing run")
+    ap.add_argument("--in-library", type=int, default=40)
+    ap.add_argument("--out-of-library", type=int, default=8)
+    ap.add_argument("--repeats", type=int, default=1, help="timing runs (median)")
     args = ap.parse_args(argv)
-    cases = CASES[:3] if args.quick else CASES
-    print(f"{'case':44s} {'expected':22s} {'found':24s} {'fitted (truth)':34s} "
-          f"{'SS before':>10s} {'SS after':>9s} {'floor':>6s} {'runs':>4s} {'wall':>6s}")
-    correct = 0
-    for case in cases:
-        label, _, _, expected, truth = case
-        res, wall = one(case)
-        rnd = res.rounds[0] if res.rounds else None
-        found = ", ".join(res.found) or res.decision
-        fitted = ""
-        if expected and expected in res.chosen:
-            fitted = ", ".join(f"{k} {res.chosen[expected][k]:.4g} ({v:g})"
-                               for k, v in truth.items())
-        ok = (res.found == [expected]) if expected else not res.found
-        if ok and expected:
-            # Sized right too: within 10 % of the largest truth value of the effect.
-            scale = max(abs(v) for v in truth.values())
-            ok = all(abs(res.chosen[expected][k] - v) <= 0.1 * scale for k, v in truth.items())
-        correct += ok
-        after = rnd.rss_after if rnd and rnd.selected else float("nan")
-        print(f"{label:44s} {expected or 'unexplained/none':22s} {found:24s} {fitted:34s} "
-              f"{rnd.rss_before if rnd else float('nan'):10.4g} {after:9.4g} "
-              f"{res.space.n:6d} {res.runs:4d} {wall:5.1f}s {'ok' if ok else 'WRONG'}")
-    print(f"\n{correct}/{len(cases)} cases decided right (named and, for a hidden effect, "
-          "sized within 10 % of its largest value)")
-    repeats = 1 if args.quick else 3
-    case = CASES[0]
-    serial = [one(case, workers=0)[1] for _ in range(repeats)]
-    parallel = [one(case, workers=2)[1] for _ in range(repeats)]
-    s, p = statistics.median(serial), statistics.median(parallel)
-    print(f"loop wall time, '{case[0]}' (median of {repeats}): serial {s:.1f} s, "
-          f"2 worker processes {p:.1f} s, ratio {s / p:.2f}x")
+    lab = Lab(SCENARIO, Path(tempfile.mkdtemp(prefix="undeclared_")))
+    settings = Settings.from_scenario(lab.model.scenario.experiment.loop, workers=2)
+    todo = (cases(3, 2, [101], lab) if args.quick else
+            cases(args.in_library, args.out_of_library, [101, 202, 303], lab))
+    print(f"{len(todo)} cases; floor from 12 controls per lab noise level; "
+          f"{settings.significance:g} sigma gate, fold agreement {settings.agreement:g} sigma")
+    print("| case | kind | expected | outcome | fitted ± σ (truth) | SS before | SS after | "
+          "floor | SS truth | runs | wall | verdict |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    verdicts: dict[str, Counter] = {"in-library": Counter(), "out-of-library": Counter(),
+                                    "nothing": Counter()}
+    covered = named = 0
+    t_all = time.perf_counter()
+    for case in todo:
+        t0 = time.perf_counter()
+        try:
+            res, ss_truth = lab.run(case, settings)
+        except Exception as exc:  # a failed case is listed, the others go on
+            print(f"| {case.label} | {case.kind} | {case.expected or '-'} | failed: {exc} | "
+                  "| | | | | | | failed |", flush=True)
+            verdicts[case.kind]["failed"] += 1
+            continue
+        wall = time.perf_counter() - t0
+        j = judge(case, res, ss_truth)
+        verdicts[case.kind][j.verdict.split(" from ")[0]] += 1
+        if case.kind == "in-library":
+            named += bool(j.named)
+            covered += bool(j.covered)
+        print(f"| {case.label} | {case.kind} | {case.expected or '-'} | {res.outcome} | "
+              f"{fitted_text(res, case)} | {res.rss_before:.4g} | {res.rss_after:.4g} | "
+              f"{res.floor.mean:.4g} ± {res.floor.scatter:.3g} | {ss_truth:.4g} | {res.runs} | "
+              f"{wall:.0f} s | {j.verdict} |", flush=True)
+    n_in = sum(verdicts["in-library"].values())
+    print(f"\nall cases: {time.perf_counter() - t_all:.0f} s")
+    print(f"in-library: {verdicts['in-library']['ok']}/{n_in} named and sized within 10 %; "
+          f"named {named}/{n_in}; coverage (truth within ±2σ, all parameters): "
+          f"{covered}/{n_in} = {covered / max(n_in, 1):.0%}")
+    print(f"out of library: {dict(verdicts['out-of-library'])}")
+    print(f"nothing hidden: {dict(verdicts['nothing'])}")
+    case = Case("prestrain_cruciates +2 %", "in-library", 11,
+                effects={"prestrain_cruciates": {"strain": 0.02}})
+    timing = {}
+    for workers in (0, 2):
+        s = Settings.from_scenario(lab.model.scenario.experiment.loop, workers=workers)
+        walls = []
+        for _ in range(1 if args.quick else args.repeats):
+            t0 = time.perf_counter()
+            lab.run(case, s)
+            walls.append(time.perf_counter() - t0)
+        timing[workers] = statistics.median(walls)
+    print(f"loop wall time, '{case.label}' (median of {len(walls)}): serial {timing[0]:.1f} s, "
+          f"2 worker processes {timing[2]:.1f} s, ratio {timing[0] / timing[2]:.2f}x")
     return 0
 
 

@@ -6,9 +6,9 @@ lacks, add it and report the error before and after.
 
 Per condition (``experiment.conditions``; the first is the passive one) the residual loop
 (:mod:`kneeexu.attribution`) runs on the model as the scenario has it: baseline, signatures,
-fit, held-out score, selection (or "unexplained"), refit. Then every effect found, on any
-condition, is applied unchanged to each condition (one run each): a test of what one loading
-taught under the others. A channel with too few usable frames is left out and named; a
+fit, held-out score, selection, the adequacy test ("found", "partly explained",
+"unexplained"), refit. Then every effect fitted, on any condition, is applied unchanged to each
+condition (one run each): a test of what one loading taught under the others. A channel with too few usable frames is left out and named; a
 condition whose baseline run fails is reported with the failure.
 
 With ``experiment.validate_only`` (``dynamic_mri_validation.yaml``) only the validation before
@@ -18,8 +18,8 @@ per channel) and <condition>/kinematics_vs_measured.csv / .png.
 Writes results/<scenario>/<run>/: scenario.resolved.yaml; per condition <condition>/
 residual_loop.md/.json, residual_loop_channels_before.png / _after.png,
 residual_loop_candidates.png, kinematics_vs_measured.csv (both sides on the measured frames);
-summary.md and summary.json (RMS before/after per channel in mm and deg, the effects found,
-the RMS with every effect found applied to each condition).
+summary.md and summary.json (RMS before/after per channel in mm and deg, the effects found and
+fitted, the RMS with every effect fitted applied to each condition).
 """
 
 from __future__ import annotations
@@ -156,15 +156,15 @@ def main(path: Path = HERE / "dynamic_mri_loop.yaml", run: str | None = None,
         _write_kinematics(out / "kinematics_vs_measured.csv", result)
         summary[condition] = _condition_summary(result, time.perf_counter() - t1)
         summary[condition]["notes"] = notes
-    # Every effect found, on any condition, applied unchanged to every condition: does what
+    # Every effect fitted, on any condition, applied unchanged to every condition: does what
     # one loading taught hold under the others (and do the effects add up)?
     found: dict = {}
     for condition in exp.conditions:
-        found.update(summary.get(condition, {}).get("found") or {})
+        found.update(summary.get(condition, {}).get("fitted") or {})
     if found:
         for condition in exp.conditions:
             if "channels" in summary.get(condition, {}):
-                progress(f"{condition}: with every effect found ({', '.join(found)})")
+                progress(f"{condition}: with every effect fitted ({', '.join(found)})")
                 summary[condition]["transfer"] = {
                     "effects": found,
                     "channels": transfer(path, overrides, condition, found, loop)}
@@ -237,28 +237,32 @@ def _condition_summary(result, wall) -> dict:
         rows[name] = {"unit": unit, "rms_before": mb.as_dict(unit)["rms"],
                       "rms_after": result.after[name][1].as_dict(unit)["rms"],
                       "noise": float(from_internal(result.space.sigma[name], unit))}
-    return {"decision": result.outcome, "found": result.chosen, "runs": result.runs,
-            "wall_s": wall, "channels": rows,
-            "signature": result.signature if result.decision != "selected" else None}
+    return {"decision": result.outcome, "found": {n: result.chosen[n] for n in result.found},
+            "fitted": result.chosen, "floor": result.floor.as_dict(), "z_after": result.z_after,
+            "runs": result.runs, "wall_s": wall, "channels": rows,
+            "signature": result.signature if result.decision != "found" else None}
 
 
 def _summary_markdown(summary: dict) -> str:
     lines = ["# Dynamic MRI: residual loop per condition", "",
-             "RMS over the measured frames. 'With every effect found': the effects selected on "
-             "any condition, applied unchanged (no refit) to each.", ""]
+             "RMS over the measured frames. 'With every effect fitted': the effects fitted on "
+             "any condition (found, or partly explaining it), applied unchanged (no refit) to "
+             "each. No nothing-hidden controls exist for these measurements: the floor is "
+             "white noise at each channel's σ (docs/residual_loop_rules.md).", ""]
     for cond, s in summary.items():
         lines += [f"## {cond}: {s['decision']}", ""]
         if "message" in s:
             lines += [s["message"], ""]
             continue
-        lines += [f"Effects found: {s['found'] or 'none'}; {s['runs']} model runs, "
-                  f"{s['wall_s']:.0f} s.", ""]
+        lines += [f"Effects found: {s['found'] or 'none'}; fitted: {s['fitted'] or 'none'}; "
+                  f"z after {s['z_after']:.1f}; {s['runs']} model runs, {s['wall_s']:.0f} s.",
+                  ""]
         lines += [f"- {n}" for n in s.get("notes", [])] + ([""] if s.get("notes") else [])
         transfer = s.get("transfer")
         head = "| channel | noise | RMS before | RMS after |"
         rule = "|---|---|---|---|"
         if transfer:
-            head += " RMS with every effect found |"
+            head += " RMS with every effect fitted |"
             rule += "---|"
         lines += [head, rule]
         for name, r in s["channels"].items():

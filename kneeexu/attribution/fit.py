@@ -75,20 +75,3 @@ def held_out(lin: Linearisation, fold: np.ndarray, r_baseline: np.ndarray) -> He
         ps.append(p)
         total += rss(lin.predict(p)[test])
     return HeldOut((ps[0], ps[1]), total, rss(r_baseline))
-
-
-def uncertainty(lin: Linearisation, n_free: int, fold_fits=None) -> np.ndarray:
-    """Standard uncertainty of each parameter: the larger of the least-squares one
-    (s² (JᵀJ)⁻¹ with s² = RSS/(n − k), at least 1: the noise level) and half the spread of
-    the two fold fits (residuals correlated in time make the first too small)."""
-    k = lin.J.shape[1]
-    s2 = max(1.0, rss(lin.r) / max(1, n_free - k))
-    A = lin.J * lin.step
-    try:
-        cov = np.linalg.inv(A.T @ A) * s2
-        sd = np.sqrt(np.clip(np.diag(cov), 0.0, None)) * lin.step
-    except np.linalg.LinAlgError:
-        sd = np.full(k, np.inf)
-    if fold_fits is not None:
-        sd = np.maximum(sd, 0.5 * np.abs(fold_fits[0] - fold_fits[1]))
-    return sd

@@ -1,51 +1,62 @@
-"""The residual loop: find which candidate effect explains a residual, fit it, add it, rerun.
+"""The residual loop: find which candidate effect explains a residual, fit it, check the fit
+is right, add it, rerun. The rules are in docs/residual_loop_rules.md.
 
 For each round (at most ``max_effects``):
 
 1. Baseline: the model as it stands (with the effects selected so far) against the
-   measurement, as a residual vector in noise units (:class:`~.space.ResidualSpace`). If its
-   sum of squares is within ``significance`` standard deviations of the noise floor (the
-   sample count, χ² with n degrees of freedom), there is nothing to explain and the loop stops.
+   measurement, as a residual vector in noise units (:class:`~.space.ResidualSpace`). Its sum
+   of squares is compared with the floor, what a right model leaves (:class:`~.adequacy.Floor`:
+   from nothing-hidden controls where given, else white noise): within ``significance``
+   standard deviations of it, there is nothing to explain and the loop stops.
 2. Signatures: one run per model parameter, each displaced by its step from the current value
    (runs in parallel processes); comparison effects (clock, frame offsets) need no run.
 3. Screen: a bounded linearised least-squares fit per candidate, scored on held-out data.
 4. Refine the ``refine_top`` best model effects (and every comparison effect, which is cheap)
-   by real runs: bounded Gauss–Newton steps with secant (Broyden) updates of the signature.
-5. Score: the share of the baseline's excess over the noise floor that the refined effect
-   removes on held-out data (each fold predicted from a fit to the other), minus ``penalty``
-   per parameter, so an effect is not chosen for having more knobs.
-6. Select the best if its score reaches ``threshold`` and the sum of squares it removes on
-   held-out data beats the noise floor's own scatter by ``significance`` standard deviations
-   (√(2n) each); otherwise the residual is "unexplained" and its signature (which channels,
-   bias or shape, dominant period) is reported. The selected effect's best real run is the
-   refit: it becomes the new baseline, and the next round looks for another effect in what
-   is left (forward selection: several causes are found one by one, each must pay its way).
+   by real runs (:mod:`.refine`): secant Gauss–Newton steps, then fresh signatures at the best
+   point until a step no longer lowers the sum of squares (else "not converged").
+5. Score by real runs: each fold's fit run and scored on the other fold; the share of the
+   baseline's excess over the floor removed there, minus ``penalty`` per parameter.
+6. Select the best if its score reaches ``threshold`` and what it removes on held-out data
+   beats the floor's scatter by ``significance``; otherwise the residual is "unexplained" and
+   its signature (which channels, bias or shape, dominant period) is reported.
+7. Adequacy: the selected effect is found only if what is left is at the floor and its fits
+   to independent folds (halves, interleaved blocks, channel groups) agree; otherwise the
+   outcome is "partly explained" and the next round looks in what is left. Several effects
+   found are refitted jointly at the end.
 """
 
 from __future__ import annotations
 
 import json
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from .. import effects as fx
 from ..errors import InputError
 from ..residuals import Series, compare
-from .fit import Linearisation, held_out, rss, uncertainty
+from . import adequacy
+from .adequacy import Floor
+from .fit import Linearisation, held_out, rss
+from .outcome import CandidateResult, LoopResult, Round, signature
+from .refine import Block, fresh_steps, joint_refit, refine_comparison, secant, values, vectors
+from .refine import displaced
 from .runner import Runner
 from .space import ResidualSpace
+
+# A fresh step must lower the sum of squares by this share of the floor's scatter to count.
+TOLERANCE = 0.1
 
 
 @dataclass(frozen=True)
 class Settings:
     """How the loop decides. penalty and threshold are shares of the baseline's excess sum of
-    squares over the noise floor (removed on held-out data): an effect must remove at least
-    threshold + penalty × k of it. significance is in standard deviations of the noise
-    floor's own χ² scatter (√(2n)): the baseline must exceed the floor by that much to be
-    looked at, and an effect must remove that much on held-out data to be selected."""
+    squares over the floor (removed on held-out data): an effect must remove at least
+    threshold + penalty × k of it. significance is in standard deviations of the floor's
+    scatter: the baseline must exceed the floor by that much to be looked at, an effect must
+    remove that much on held-out data to be selected, and what it leaves must be within that
+    much of the floor to be found. agreement: how many standard deviations two fold fits may
+    differ by. restarts: fresh-signature steps at the end of a refinement."""
 
     candidates: tuple[str, ...]
     # Each parameter must pay for itself: 10 % of the excess (measured: at 5 % the 5-parameter
@@ -53,8 +64,10 @@ class Settings:
     penalty: float = 0.1
     threshold: float = 0.1
     significance: float = 5.0
+    agreement: float = 3.0
     refine_top: int = 2
     max_iterations: int = 8
+    restarts: int = 2
     max_effects: int = 1
     workers: int | None = None
 
@@ -63,7 +76,8 @@ class Settings:
         """From a scenario's ``loop`` section (:class:`kneeexu.scenario.schema.ResidualLoop`)."""
         fields = dict(candidates=tuple(loop.candidates), penalty=loop.penalty,
                       threshold=loop.threshold, significance=loop.significance,
-                      refine_top=loop.refine_top, max_iterations=loop.max_iterations,
+                      agreement=loop.agreement, refine_top=loop.refine_top,
+                      max_iterations=loop.max_iterations, restarts=loop.restarts,
                       max_effects=loop.max_effects, workers=loop.workers)
         return cls(**{**fields, **changes})
 
@@ -73,117 +87,6 @@ class Settings:
         if not self.candidates:
             raise InputError("no candidate effects", key="candidates",
                              expected="names from kneeexu.effects.EFFECTS")
-
-
-@dataclass
-class CandidateResult:
-    """One candidate's fit and scores (sums of squares in noise units)."""
-
-    name: str
-    description: str
-    parameters: tuple[str, ...]
-    units: tuple[str, ...]
-    values: dict = field(default_factory=dict)
-    uncertainty: dict = field(default_factory=dict)
-    fold_values: tuple = ()
-    rss: float = math.nan
-    rss_held_out: float = math.nan
-    explained: float = math.nan            # in-sample share of the baseline sum of squares
-    explained_held_out: float = math.nan   # the same on held-out data
-    explained_excess: float = math.nan     # held-out share of the excess over the noise floor
-    score: float = -math.inf               # explained_excess − penalty × k
-    stage: str = "screened"                # screened | refined | failed
-    runs: int = 0
-    message: str = ""
-
-    @property
-    def k(self) -> int:
-        return len(self.parameters)
-
-    def as_dict(self) -> dict:
-        d = {k: getattr(self, k) for k in ("name", "description", "values", "uncertainty",
-                                           "rss", "rss_held_out", "explained",
-                                           "explained_held_out", "explained_excess", "score",
-                                           "stage", "runs", "message")}
-        d["parameters"] = [{"name": p, "unit": u} for p, u in zip(self.parameters, self.units)]
-        d["fold_values"] = [dict(zip(self.parameters, map(float, v))) for v in self.fold_values]
-        return _finite(d)
-
-
-@dataclass
-class Round:
-    rss_before: float
-    z_before: float
-    decision: str                  # selected | unexplained | within noise
-    candidates: list = field(default_factory=list)
-    selected: CandidateResult | None = None
-    rss_after: float = math.nan
-
-
-@dataclass
-class LoopResult:
-    """The loop's outcome: rounds, the chosen effects {name: values}, predictions before and
-    after (as compared, i.e. with comparison effects applied), comparisons and the residual
-    signature left at the end."""
-
-    space: ResidualSpace
-    settings: Settings
-    rounds: list
-    chosen: dict
-    predicted_before: dict
-    predicted_after: dict
-    before: dict
-    after: dict
-    signature: list
-    runs: int
-
-    @property
-    def decision(self) -> str:
-        """The last round's: selected, unexplained or within noise."""
-        return self.rounds[-1].decision if self.rounds else "within noise"
-
-    @property
-    def outcome(self) -> str:
-        """One line for a person: what was found and what is left."""
-        if not self.chosen:
-            return self.decision
-        left = {"selected": "", "unexplained": "; the rest unexplained",
-                "within noise": "; the rest within noise"}[self.decision]
-        return "selected " + ", ".join(self.chosen) + left
-
-    @property
-    def found(self) -> list[str]:
-        return list(self.chosen)
-
-    def as_dict(self) -> dict:
-        def metrics(c):
-            return {k: m.as_dict() for k, (a, m) in c.items()}
-        return _finite({
-            "decision": self.decision, "outcome": self.outcome, "chosen": self.chosen,
-            "runs": self.runs,
-            "samples": self.space.n, "noise": self.space.sigma,
-            "settings": {k: getattr(self.settings, k) for k in
-                         ("candidates", "penalty", "threshold", "significance", "refine_top",
-                          "max_iterations", "max_effects")},
-            "rounds": [{"rss_before": r.rss_before, "z_before": r.z_before,
-                        "decision": r.decision, "rss_after": r.rss_after,
-                        "selected": r.selected.name if r.selected else None,
-                        "candidates": [c.as_dict() for c in r.candidates]}
-                       for r in self.rounds],
-            "before": metrics(self.before), "after": metrics(self.after),
-            "signature": self.signature})
-
-
-def _finite(obj):
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_finite(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return _finite(obj.item())
-    return obj
 
 
 class _Evaluator:
@@ -236,58 +139,31 @@ class _Evaluator:
         return out
 
 
-def _vectors(effect: fx.Effect):
-    ps = effect.parameters
-    return (np.array([p.neutral for p in ps]), np.array([p.lower for p in ps]),
-            np.array([p.upper for p in ps]), np.array([p.difference_step for p in ps]))
-
-
-def _values(effect: fx.Effect, p) -> dict:
-    return {q.name: float(x) for q, x in zip(effect.parameters, p)}
-
-
-def _displaced(p0, lower, upper, step, j):
-    p = p0.copy()
-    p[j] = p0[j] + step[j] if p0[j] + step[j] <= upper[j] else p0[j] - step[j]
-    return p
-
-
-def _score(c: CandidateResult, lin: Linearisation, space, r0, penalty):
-    rss0, n = rss(r0), space.n
-    ho = held_out(lin, space.fold, r0)
+def _score(c: CandidateResult, lin: Linearisation, space, r0, penalty, floor: Floor,
+           rss_held_out=None):
+    """Scores from the linearisation, or from the real runs' held-out sum of squares."""
+    rss0 = rss(r0)
     c.rss = rss(lin.r)
-    c.rss_held_out = ho.rss_held_out
+    if rss_held_out is None:
+        ho = held_out(lin, space.fold, r0)
+        c.fold_values, rss_held_out = ho.p_fold, ho.rss_held_out
+    c.rss_held_out = rss_held_out
     c.explained = 1.0 - c.rss / rss0
-    c.explained_held_out = 1.0 - ho.rss_held_out / rss0
-    c.explained_excess = (rss0 - ho.rss_held_out) / max(rss0 - n, 1e-12)
+    c.explained_held_out = 1.0 - rss_held_out / rss0
+    c.explained_excess = (rss0 - rss_held_out) / max(rss0 - floor.mean, 1e-12)
     c.score = c.explained_excess - penalty * c.k
-    c.fold_values = ho.p_fold
-    return ho
-
-
-def _refine_comparison(ev, base, name, lin0: Linearisation, pred_base):
-    """Bounded nonlinear least squares of a comparison effect on the cached prediction."""
-    effect = fx.get(name)
-
-    def fun(x):
-        p = lin0.p + x * lin0.step
-        return ev.space.vector(effect.adjusted(pred_base, _values(effect, p)))
-
-    lo, hi = (lin0.lower - lin0.p) / lin0.step, (lin0.upper - lin0.p) / lin0.step
-    x0 = np.clip((lin0.solve() - lin0.p) / lin0.step, lo, hi)
-    sol = least_squares(fun, x0, bounds=(lo, hi), diff_step=1e-3)
-    p = lin0.p + sol.x * lin0.step
-    J = sol.jac / lin0.step
-    pred = effect.adjusted(pred_base, _values(effect, p))
-    return Linearisation(p, sol.fun, J, lin0.lower, lin0.upper, lin0.step), pred
 
 
 def run_loop(model, measured: dict[str, Series], settings: Settings, *, noise=None,
-             split="halves", window=None, noise_floor=None, progress=print) -> LoopResult:
+             split="halves", window=None, noise_floor=None, controls=None,
+             progress=print) -> LoopResult:
     """Run the loop of this module's docstring. ``model``: picklable ``model(overrides) ->
     {channel: Series}`` with a ``scenario`` attribute (the validated base scenario the effects
     change); ``measured``: {channel: Series}; ``noise``: {channel: σ} internal units (missing:
-    estimated); ``split``/``window``/``noise_floor``: see :class:`ResidualSpace`."""
+    estimated); ``split``/``window``/``noise_floor``: see :class:`ResidualSpace`;
+    ``controls``: nothing-hidden measurements ({channel: Series} each: the same lab filming
+    the baseline model's own motion) that set the floor and the uncertainty; None: white
+    noise at σ."""
     space = ResidualSpace(measured, noise, window=window, split=split, noise_floor=noise_floor)
     with Runner(settings.workers) as runner:
         ev = _Evaluator(model, space, runner)
@@ -295,32 +171,79 @@ def run_loop(model, measured: dict[str, Series], settings: Settings, *, noise=No
         (r0, pred0), = ev.residuals([chosen])
         if isinstance(r0, Exception):
             raise InputError(f"the model's baseline run failed: {r0}", key="model")
-        predicted_before = pred0
+        floor = (Floor.from_controls(space.n, [space.artefact(c, pred0) for c in controls])
+                 if controls else Floor.white(space.n))
+        progress(f"  floor: {floor.mean:.4g} ± {floor.scatter:.3g} ({floor.source})")
+        predicted_before, rss_first = pred0, rss(r0)
         rounds = []
         for _ in range(settings.max_effects):
-            rnd = _round(ev, chosen, r0, pred0, settings, progress)
+            rnd = _round(ev, chosen, r0, pred0, settings, floor, progress)
             rounds.append(rnd)
             if rnd.decision != "selected":
                 break
             chosen = {**chosen, rnd.selected.name: rnd.selected.values}
             (r0, pred0), = ev.residuals([chosen])
-            rnd.rss_after = rss(r0)
+            rnd.rss_after, rnd.z_after = rss(r0), floor.z(rss(r0))
+            rnd.failed = _failed_tests(rnd, settings)
             progress(f"  selected {rnd.selected.name} {rnd.selected.values}: sum of squares "
-                     f"{rnd.rss_before:.4g} -> {rnd.rss_after:.4g} (noise floor {space.n})")
+                     f"{rnd.rss_before:.4g} -> {rnd.rss_after:.4g} (floor {floor.mean:.4g}, "
+                     f"z = {rnd.z_after:.1f})" + (f"; not found: {'; '.join(rnd.failed)}"
+                                                   if rnd.failed else "; found"))
+            if rnd.adequate:
+                break
+        joint = None
+        if len(chosen) > 1:
+            chosen, r0, state = joint_refit(ev, chosen, r0, settings.restarts,
+                                            TOLERANCE * floor.scatter, progress)
+            (r0, pred0), = ev.residuals([chosen])
+            joint = {"runs": state.runs, "converged": state.converged, "values": chosen,
+                     "agreement": [a.as_dict() for a in adequacy.agreement(
+                         state.lin, space.fold_schemes(), floor, space.times,
+                         settings.agreement)]}
         runs = runner.runs
+    failed = _final_failures(rounds, floor, rss(r0), settings, joint) if chosen else []
     # Predictions carry the comparison effects already (a clock offset shifted their times).
-    return LoopResult(space, settings, rounds, chosen, predicted_before, pred0,
+    return LoopResult(space, settings, floor, rounds, chosen, predicted_before, pred0,
                       compare(predicted_before, space.measured_series),
-                      compare(pred0, space.measured_series), signature(space, r0), runs)
+                      compare(pred0, space.measured_series), signature(space, r0), runs,
+                      rss_first, rss(r0), failed, joint)
 
 
-def _round(ev: _Evaluator, chosen: dict, r0, pred0, settings: Settings, progress) -> Round:
+def _failed_tests(rnd: Round, settings: Settings) -> list[str]:
+    """The adequacy tests the selected effect fails, in words (empty: found)."""
+    c, out = rnd.selected, []
+    if rnd.z_after > settings.significance:
+        out.append(f"what is left is {rnd.z_after:.1f} σ above the floor")
+    for a in c.agreement:
+        if not a.ok:
+            out.append(f"its {a.scheme} fold fits differ by {a.ratio:.1f} σ")
+    if c.converged is False:
+        out.append("its fit did not converge")
+    return out
+
+
+def _final_failures(rounds, floor: Floor, rss_final, settings, joint) -> list[str]:
+    """What keeps the chosen effects from being found, after the last (or joint) fit."""
+    z = floor.z(rss_final)
+    out = [f"what is left is {z:.1f} σ above the floor"] if z > settings.significance else []
+    if joint is not None:
+        out += [f"the joint fit's {a['scheme']} fold fits differ by {a['ratio']:.1f} σ"
+                for a in joint["agreement"] if not a["ok"]]
+        if not joint["converged"]:
+            out.append("the joint fit did not converge")
+    else:
+        out += [f for r in rounds for f in r.failed if "above the floor" not in f]
+    return out
+
+
+def _round(ev: _Evaluator, chosen: dict, r0, pred0, settings: Settings, floor: Floor,
+           progress) -> Round:
     space = ev.space
-    n, rss0 = space.n, rss(r0)
-    z = (rss0 - n) / math.sqrt(2.0 * n)
+    rss0 = rss(r0)
+    z = floor.z(rss0)
     rnd = Round(rss0, z, "within noise")
-    progress(f"  baseline: sum of squares {rss0:.4g} over {n} samples (noise floor {n}, "
-             f"z = {z:.1f})")
+    progress(f"  baseline: sum of squares {rss0:.4g} over {space.n} samples (floor "
+             f"{floor.mean:.4g} ± {floor.scatter:.3g}, z = {z:.1f})")
     if z < settings.significance:
         return rnd
     names = [c for c in settings.candidates if c not in chosen]
@@ -329,124 +252,101 @@ def _round(ev: _Evaluator, chosen: dict, r0, pred0, settings: Settings, progress
     jobs = []
     for name in names:
         e = fx.get(name)
-        p0, lo, hi, step = _vectors(e)
+        p0, lo, hi, step = vectors(e)
         cands[name] = CandidateResult(name, e.description, tuple(p.name for p in e.parameters),
                                       tuple(p.unit for p in e.parameters))
         for j in range(e.n_parameters):
-            jobs.append((name, j, _displaced(p0, lo, hi, step, j)))
+            jobs.append((name, j, displaced(p0, lo, hi, step, j)))
     progress(f"  signatures: {len(jobs)} parameter displacements over {len(names)} candidates")
-    outs = ev.residuals([{**chosen, name: _values(fx.get(name), p)} for name, j, p in jobs])
+    outs = ev.residuals([{**chosen, name: values(fx.get(name), p)} for name, j, p in jobs])
     columns: dict[str, dict] = {name: {} for name in names}
     for (name, j, p), (r, _) in zip(jobs, outs):
         c = cands[name]
         if isinstance(r, Exception):
-            c.stage, c.message = "failed", f"signature run at {_values(fx.get(name), p)}: {r}"
+            c.stage, c.message = "failed", f"signature run at {values(fx.get(name), p)}: {r}"
             continue
-        p0 = _vectors(fx.get(name))[0]
+        p0 = vectors(fx.get(name))[0]
         columns[name][j] = (r - r0) / (p[j] - p0[j])
         if not fx.get(name).comparison:
             c.runs += 1
+    # 3. screen
     for name in names:
         c = cands[name]
         if c.stage == "failed":
             continue
         e = fx.get(name)
-        p0, lo, hi, step = _vectors(e)
+        p0, lo, hi, step = vectors(e)
         J = np.column_stack([columns[name][j] for j in range(e.n_parameters)])
         lins[name] = Linearisation(p0, r0, J, lo, hi, step)
-        _score(c, lins[name], space, r0, settings.penalty)
-        c.values = _values(e, lins[name].solve())
+        _score(c, lins[name], space, r0, settings.penalty, floor)
+        c.values = values(e, lins[name].solve())
     # 4. refine
     model_effects = sorted((n for n in lins if not fx.get(n).comparison),
                            key=lambda n: -cands[n].score)[:settings.refine_top]
     for name in (n for n in lins if fx.get(n).comparison):
         try:
-            lin, _ = _refine_comparison(ev, chosen, name, lins[name], pred0)
+            lins[name] = refine_comparison(ev, name, lins[name], pred0)
         except InputError as exc:
             cands[name].stage, cands[name].message = "failed", str(exc)
             continue
-        lins[name] = lin
-        cands[name].stage = "refined"
-    _refine_model_effects(ev, chosen, model_effects, lins, cands, settings, progress)
-    for name, lin in lins.items():
-        c = cands[name]
-        if c.stage != "refined":
-            continue
-        ho = _score(c, lin, space, r0, settings.penalty)
-        e = fx.get(name)
-        c.values = _values(e, lin.p)
-        c.uncertainty = _values(e, uncertainty(lin, n, ho.p_fold))
+        cands[name].stage, cands[name].converged = "refined", True
+    secant(ev, chosen, model_effects, lins, cands, settings.max_iterations, progress)
+    states = fresh_steps(ev, chosen, [Block((n,)) for n in model_effects],
+                         [lins[n] for n in model_effects], settings.restarts,
+                         TOLERANCE * floor.scatter, progress)
+    for n, st in zip(model_effects, states):
+        lins[n] = st.lin
+        c = cands[n]
+        c.stage, c.converged, c.runs = "refined", st.converged, c.runs + st.runs
+        c.message = "; ".join(m for m in (c.message, st.message) if m)
+    # 5. score by real runs: each fold's fit, scored on the other fold
+    refined = [n for n in lins if cands[n].stage == "refined"]
+    _held_out_by_runs(ev, chosen, refined, lins, cands, r0, settings, floor)
+    schemes = space.fold_schemes()
+    for name in refined:
+        c, e = cands[name], fx.get(name)
+        c.values = values(e, lins[name].p)
+        sd, c.uncertainty_source = adequacy.uncertainty(lins[name], floor, space.times)
+        c.uncertainty = values(e, sd)
+        c.agreement = adequacy.agreement(lins[name], schemes, floor, space.times,
+                                         settings.agreement)
     ranked = sorted(cands.values(), key=lambda c: (c.stage != "refined", -c.score))
     rnd.candidates = ranked
     for c in ranked:
         progress(f"    {c.name:28s} {c.stage:9s} score {c.score:7.3f}  held-out share of "
                  f"excess {c.explained_excess:7.3f}  {c.values}")
     best = ranked[0] if ranked and ranked[0].stage == "refined" else None
-    floor_scatter = math.sqrt(2.0 * n)
     if (best is not None and best.score >= settings.threshold
-            and rss0 - best.rss_held_out >= settings.significance * floor_scatter):
+            and rss0 - best.rss_held_out >= settings.significance * floor.scatter):
         rnd.decision, rnd.selected = "selected", best
     else:
         rnd.decision = "unexplained"
     return rnd
 
 
-def _refine_model_effects(ev, chosen, names, lins, cands, settings, progress):
-    """Bounded Gauss–Newton from the screening fit with Broyden (secant) updates of the
-    signature: one real run per candidate per iteration, the candidates batched in parallel.
-    Measured on the knee: fresh finite-difference signatures at every iterate cost k more runs
-    and converged no faster (the response is nonlinear over the step), the secant follows it.
-    A candidate ends at its best real evaluation."""
-    best = {n: lins[n] for n in names}  # the baseline is a real evaluation
-    nxt = {n: lins[n].solve() for n in names}
-    active = list(names)
-    for it in range(settings.max_iterations):
-        if not active:
-            break
-        outs = ev.residuals([{**chosen, n: _values(fx.get(n), nxt[n])} for n in active])
-        still = []
-        for n, (r, _) in zip(active, outs):
+def _held_out_by_runs(ev, chosen, names, lins, cands, r0, settings, floor):
+    """Each fold's (linearised) fit run for real and its residual scored on the other fold;
+    a failed run leaves the candidate with its linearised score and says so."""
+    fold = ev.space.fold
+    jobs = [(n, f, lins[n].solve(fold == f)) for n in names for f in (0, 1)]
+    outs = ev.residuals([{**chosen, n: values(fx.get(n), p)} for n, f, p in jobs])
+    total = {n: 0.0 for n in names}
+    fits: dict = {n: [None, None] for n in names}
+    for (n, f, p), (r, _) in zip(jobs, outs):
+        if not fx.get(n).comparison:
             cands[n].runs += 1
+        if isinstance(r, Exception) or total[n] is None:
             if isinstance(r, Exception):
-                cands[n].message = f"refinement run at {_values(fx.get(n), nxt[n])}: {r}"
-                continue
-            lins[n] = lins[n].broyden(nxt[n], r)
-            if rss(r) < rss(best[n].r):
-                best[n] = lins[n]
-            p_new = lins[n].solve()
-            if np.max(np.abs(p_new - nxt[n]) / lins[n].step) > 0.02:
-                nxt[n] = p_new
-                still.append(n)
-        progress(f"  refinement {it + 1}: {len(active)} run(s), {len(still)} still moving")
-        active = still
+                cands[n].message = "; ".join(m for m in (
+                    cands[n].message, f"held-out run at {values(fx.get(n), p)}: {r}") if m)
+            total[n] = None
+            continue
+        total[n] += rss(r[fold != f])
+        fits[n][f] = p
     for n in names:
-        # The best point, with the latest secant signature (the most information).
-        lins[n] = Linearisation(best[n].p, best[n].r, lins[n].J, best[n].lower, best[n].upper,
-                                best[n].step)
-        cands[n].stage = "refined"
-
-
-def signature(space: ResidualSpace, r: np.ndarray) -> list[dict]:
-    """Where a residual lives: per channel its share of the sum of squares, RMS (σ units and
-    the channel's internal unit), the share that is a constant bias, and the dominant period
-    of what varies (from a periodogram of the residual resampled uniformly)."""
-    total = max(rss(r), 1e-300)
-    out = []
-    for c, rc in zip(space.channels, space.per_channel(r).values()):
-        dev = rc * c.sigma
-        rms = float(np.sqrt(np.mean(dev ** 2)))
-        bias = float(np.mean(dev))
-        period = math.nan
-        if len(c.time) >= 8:
-            t = np.linspace(c.time[0], c.time[-1], len(c.time))
-            x = np.interp(t, c.time, dev - bias)
-            spec = np.abs(np.fft.rfft(x * np.hanning(len(x)))) ** 2
-            f = np.fft.rfftfreq(len(x), t[1] - t[0])
-            if len(spec) > 2:
-                i = 1 + int(np.argmax(spec[1:]))
-                period = float(1.0 / f[i])
-        out.append({"channel": c.name, "unit": c.unit, "share": float(rss(rc) / total),
-                    "rms": rms, "rms_sigma": float(np.sqrt(np.mean(rc ** 2))),
-                    "bias": bias, "bias_share": float(bias ** 2 / max(rms ** 2, 1e-300)),
-                    "dominant_period": period})
-    return _finite(out)
+        c = cands[n]
+        if total[n] is None:
+            _score(c, lins[n], ev.space, r0, settings.penalty, floor)
+            continue
+        c.fold_values, c.held_out_by = tuple(fits[n]), "runs"
+        _score(c, lins[n], ev.space, r0, settings.penalty, floor, rss_held_out=total[n])

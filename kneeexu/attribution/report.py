@@ -1,5 +1,5 @@
-"""The loop's report: ``<stem>.md`` (decision, error before/after per channel, the effect with
-fitted values and uncertainty, every candidate's scores), ``<stem>.json`` (the same, machine
+"""The loop's report: ``<stem>.md`` (outcome, floor, error before/after per channel, the effect
+with fitted values, uncertainty and adequacy tests, every candidate's scores), ``<stem>.json`` (the same, machine
 readable), ``<stem>_channels_before.png`` / ``_after.png`` (measured vs predicted with the
 residual underneath) and ``<stem>_candidates.png`` (scores against the threshold)."""
 
@@ -40,22 +40,33 @@ def _fit_text(c) -> str:
     return ", ".join(parts)
 
 
+def _agreement_text(c) -> str:
+    if not c.agreement:
+        return "-"
+    return ", ".join(f"{a.scheme} {a.ratio:.1f}σ{'' if a.ok else ' ✗'}" for a in c.agreement)
+
+
 def markdown(result, title: str) -> str:
     du = display_units(result)
-    st = result.settings
+    st, fl, n = result.settings, result.floor, result.space.n
     lines = [f"# {title}", "",
              f"**Outcome: {result.outcome}**", "",
-             f"{result.space.n} samples over {len(result.space.channels)} channels; "
+             f"{n} samples over {len(result.space.channels)} channels; "
              f"{result.runs} model runs. Residuals are in units of each channel's noise level "
-             "(σ below), so a model right up to noise has a sum of squares near the sample "
-             "count (the noise floor).", "",
-             f"Rules: look for an effect only if the baseline's sum of squares exceeds the "
-             f"noise floor by {st.significance:g} standard deviations of its χ² scatter; "
-             f"score = held-out share of the excess over the noise floor removed − "
-             f"{st.penalty:g} × parameters; select the best if score ≥ {st.threshold:g} and "
-             f"what it removes on held-out data exceeds {st.significance:g} × √(2n) "
-             f"(n = {result.space.n}); then look again in what is left, up to "
-             f"{st.max_effects} effect(s).", ""]
+             "(σ below). The floor is the sum of squares a right model leaves: "
+             f"{fl.mean:.4g} ± {fl.scatter:.3g}, from {fl.source}. z = (sum of squares − "
+             "floor) / its scatter.", "",
+             f"Sum of squares {result.rss_before:.4g} before, {result.rss_after:.4g} after "
+             f"(z = {fl.z(result.rss_before):.1f} → {result.z_after:.1f}).", "",
+             f"Rules (docs/residual_loop_rules.md): look for an effect only if z ≥ "
+             f"{st.significance:g}; score = held-out share of the excess over the floor "
+             f"removed (each fold's fit run and scored on the other fold) − {st.penalty:g} × "
+             f"parameters; select the best if score ≥ {st.threshold:g} and what it removes on "
+             f"held-out data exceeds {st.significance:g} × the floor's scatter. A selected "
+             f"effect is **found** only if what is left has z ≤ {st.significance:g}, its fits "
+             f"to the two folds of every scheme (halves, interleaved blocks, channel groups) "
+             f"agree within {st.agreement:g} σ, and its fit converged; otherwise the outcome "
+             f"is \"partly explained\". Up to {st.max_effects} effect(s).", ""]
     lines += ["## Error per channel", "",
               "| channel | σ (noise) | RMS before | RMS after | bias before | bias after |",
               "|---|---|---|---|---|---|"]
@@ -66,19 +77,34 @@ def markdown(result, title: str) -> str:
                      f"{b['rms']:.3g} {u} | {a['rms']:.3g} {u} | {b['bias']:.3g} {u} | "
                      f"{a['bias']:.3g} {u} |")
     for i, rnd in enumerate(result.rounds, 1):
-        lines += ["", f"## Round {i}: {rnd.decision}", "",
-                  f"Baseline sum of squares {rnd.rss_before:.4g} (noise floor {result.space.n}, "
-                  f"z = {rnd.z_before:.1f})" + (f"; after {rnd.rss_after:.4g}"
-                                                if rnd.selected else ""), ""]
+        verdict = rnd.decision
         if rnd.selected:
-            lines += [f"Selected **{rnd.selected.name}** ({rnd.selected.description}): "
-                      f"{_fit_text(rnd.selected)}.", ""]
+            verdict = "found" if rnd.adequate else "partly explained"
+        lines += ["", f"## Round {i}: {verdict}", "",
+                  f"Baseline sum of squares {rnd.rss_before:.4g} (z = {rnd.z_before:.1f})"
+                  + (f"; after {rnd.rss_after:.4g} (z = {rnd.z_after:.1f})"
+                     if rnd.selected else ""), ""]
+        if rnd.selected:
+            c = rnd.selected
+            lines += [f"Best: **{c.name}** ({c.description}): {_fit_text(c)} "
+                      f"(uncertainty: {c.uncertainty_source}).", ""]
+            lines += ([f"Not found: {'; '.join(rnd.failed)}.", ""] if rnd.failed else
+                      ["It passes the adequacy test.", ""])
         if rnd.candidates:
-            lines += ["| candidate | k | stage | held-out share of excess | score | fit | note |",
-                      "|---|---|---|---|---|---|---|"]
+            lines += ["| candidate | k | stage | converged | held-out share of excess | score "
+                      "| fit | fold agreement | note |",
+                      "|---|---|---|---|---|---|---|---|---|"]
             for c in rnd.candidates:
-                lines.append(f"| {c.name} | {c.k} | {c.stage} | {c.explained_excess:.3f} | "
-                             f"{c.score:.3f} | {_fit_text(c)} | {c.message or ''} |")
+                conv = {None: "-", True: "yes", False: "no"}[c.converged]
+                lines.append(f"| {c.name} | {c.k} | {c.stage} | {conv} | "
+                             f"{c.explained_excess:.3f} ({c.held_out_by}) | {c.score:.3f} | "
+                             f"{_fit_text(c)} | {_agreement_text(c)} | {c.message or ''} |")
+    if result.joint is not None:
+        j = result.joint
+        lines += ["", "## Joint refit", "",
+                  f"All chosen effects refitted together: {j['values']}; converged: "
+                  f"{'yes' if j['converged'] else 'no'}; {j['runs']} runs; fold agreement: "
+                  + ", ".join(f"{a['scheme']} {a['ratio']:.1f}σ" for a in j["agreement"]), ""]
     lines += ["", "## Residual left (signature)", "",
               "| channel | share of sum of squares | RMS | bias share | dominant period |",
               "|---|---|---|---|---|"]
@@ -97,7 +123,8 @@ def plot_candidates(path: Path, result) -> Path:
     if rnd and rnd.candidates:
         names = [c.name for c in rnd.candidates]
         scores = [max(c.score, -0.5) for c in rnd.candidates]
-        colours = ["C2" if rnd.selected is c else "C0" for c in rnd.candidates]
+        colours = ["C2" if rnd.selected is c and rnd.adequate else
+                   "C1" if rnd.selected is c else "C0" for c in rnd.candidates]
         ax.barh(names, scores, color=colours)
         ax.axvline(result.settings.threshold, color="C3", ls="--", label="threshold")
         ax.invert_yaxis()

@@ -18,6 +18,8 @@ from ..errors import InputError
 from ..residuals import Series
 from ..residuals.compare import _check_dims, _interp
 
+BLOCK = 0.2  # [s] interleaved fold blocks: longer than the noise's, shorter than the motion's scale
+
 
 def estimate_noise(series: Series, floor: float = 0.0) -> float:
     """Noise level [internal units] of a smoothly varying channel from its second differences:
@@ -104,6 +106,11 @@ class ResidualSpace:
         return int(sum(self.sizes))
 
     @property
+    def times(self) -> np.ndarray:
+        """Each sample's time [s], in the residual vector's order."""
+        return np.concatenate([c.time for c in self.channels])
+
+    @property
     def names(self) -> list[str]:
         return [c.name for c in self.channels]
 
@@ -128,6 +135,43 @@ class ResidualSpace:
                                  "samples", key=c.name, expected="finite predicted values")
             parts.append((v - c.measured) / c.sigma)
         return np.concatenate(parts)
+
+    def artefact(self, control: dict, baseline: dict) -> np.ndarray:
+        """(baseline prediction − control measurement) / σ on this space's samples: what a
+        right model leaves against a nothing-hidden control (the lab's film of the baseline's
+        own motion). The control's finite samples are interpolated onto these samples."""
+        parts = []
+        for c in self.channels:
+            m, p = control.get(c.name), baseline.get(c.name)
+            if m is None or p is None:
+                raise InputError(f"a control or the baseline lacks channel '{c.name}'",
+                                 key=c.name, expected="every measured channel in each control")
+            m, p = m.to_internal(), p.to_internal()
+            ok = np.isfinite(m.values)
+            if np.count_nonzero(ok) < 3:
+                raise InputError(f"control channel '{c.name}': fewer than 3 finite samples",
+                                 key=c.name, expected="a filmed control of the whole motion")
+            tm = m.time[ok]
+            diff = _interp(p.time, p.values, np.clip(tm, p.time[0], p.time[-1])) - m.values[ok]
+            parts.append(np.interp(c.time, tm, diff) / c.sigma)
+        return np.concatenate(parts)
+
+    def fold_schemes(self, block: float = BLOCK) -> dict[str, np.ndarray]:
+        """Splits of the samples into two folds that can tell effects apart: "halves" (the
+        loop's split: flexing vs extending), "blocks" (``block`` seconds alternating: two
+        samples of the same motion) and "channels" (translations vs rotations, or channels
+        alternating where all share a unit)."""
+        times = self.times
+        t0 = min(float(c.time[0]) for c in self.channels)
+        units = [c.unit for c in self.channels]
+        if len(set(units)) > 1:
+            group = [int(u != units[0]) for u in units]
+        else:
+            group = [i % 2 for i in range(len(units))]
+        channels = np.concatenate([np.full(n, g) for g, n in zip(group, self.sizes)])
+        return {"halves": self.fold,
+                "blocks": (np.floor((times - t0) / block).astype(int) % 2),
+                "channels": channels}
 
     def per_channel(self, r: np.ndarray) -> dict[str, np.ndarray]:
         """Split a residual vector back into channels (still in σ units)."""

@@ -72,7 +72,11 @@ class FlexionModel:
         return passive_flexion.run(knee, sc, progress=lambda _m: None)
 
     def __call__(self, overrides: dict | None = None) -> dict[str, Series]:
-        out = flexion_outputs.collect(self.run(overrides))
+        return self.outputs(self.run(overrides))
+
+    def outputs(self, run) -> dict[str, Series]:
+        """The channels this model returns, from a finished run."""
+        out = flexion_outputs.collect(run)
         return {c.name: Series(c.name, _unit(c.unit), out.time, c.values)
                 for c in out.channels
                 if c.name != "time" and (self.channels is None or c.name in self.channels)}

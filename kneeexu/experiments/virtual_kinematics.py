@@ -15,6 +15,8 @@ the flexion (soft tissue ringing: no effect in the library makes it).
 
 from __future__ import annotations
 
+import dataclasses
+
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +39,9 @@ CHANNEL_UNITS = {"flexion": "rad", "adduction": "rad", "internal_rotation": "rad
 # The scenario's lab settings (kneeexu.scenario.schema.LabRealism); here with a milder skin
 # artifact and no misplaced localizers (the loop's tests hide effects, not misplacement).
 DEFAULT_LAB = LabRealism(skin_artifact=0.5, misplacement=0.0, misplacement_angle=0.0, seed=11)
+# The residual loop's nothing-hidden controls: the same lab, these seeds (a case filmed with
+# one of them would share its artefact with a control).
+CONTROL_SEEDS = tuple(range(1001, 1013))
 
 
 def measure(knee, time, rotation, position, out_dir: Path, *, lab: LabRealism = DEFAULT_LAB,
@@ -102,3 +107,16 @@ def _flexion(knee, tibia_pose) -> np.ndarray:
 
 def _track(data, localizer) -> np.ndarray:
     return np.stack([data.marker(n) for n in localizer.names], axis=1)
+
+
+def controls(knee, time, rotation, position, out_dir: Path, *, lab: LabRealism = DEFAULT_LAB,
+             seeds=CONTROL_SEEDS) -> list[dict[str, Series]]:
+    """Nothing-hidden controls for the residual loop: the lab ``lab`` filming the baseline
+    model's own motion (``time``, ``rotation``, ``position`` as :func:`measure`) once per
+    seed, each channel set as :func:`measure` returns it. They set the loop's floor and its
+    uncertainty (docs/residual_loop_rules.md)."""
+    if lab.seed in seeds:
+        raise InputError("the lab's seed is one of the controls' seeds", key="lab.seed",
+                         expected=f"a seed outside {min(seeds)}..{max(seeds)}", got=lab.seed)
+    return [measure(knee, time, rotation, position, Path(out_dir) / f"control_{s}",
+                    lab=dataclasses.replace(lab, seed=s), stem=f"control_{s}") for s in seeds]

@@ -1,9 +1,9 @@
-"""Bounded linearised fits, held-out scores and uncertainty against closed forms."""
+"""Bounded linearised fits and held-out scores against closed forms."""
 
 import numpy as np
 import pytest
 
-from kneeexu.attribution.fit import Linearisation, held_out, rss, uncertainty
+from kneeexu.attribution.fit import Linearisation, held_out, rss
 
 
 def _problem(seed=0, n=200):
@@ -42,15 +42,3 @@ def test_held_out_scores_a_true_signature_near_the_noise_and_a_wrong_one_near_ba
     wrong = Linearisation(np.zeros(1), r0, np.cos(np.linspace(0, 40, len(r0)))[:, None],
                           np.array([-10.0]), np.array([10.0]), np.ones(1))
     assert held_out(wrong, fold, r0).rss_held_out > 0.9 * rss(r0)
-
-
-def test_uncertainty_is_the_regression_standard_error():
-    J, _, _, r0 = _problem()
-    p = np.linalg.lstsq(J, -r0, rcond=None)[0]
-    lin = Linearisation(p, r0 + J @ p, J, np.full(2, -10.0), np.full(2, 10.0), np.ones(2))
-    s2 = max(1.0, rss(lin.r) / (len(r0) - 2))
-    expected = np.sqrt(np.diag(np.linalg.inv(J.T @ J)) * s2)
-    assert np.allclose(uncertainty(lin, len(r0)), expected)
-    # Fold fits that disagree widen it.
-    folds = (p - 1.0, p + 1.0)
-    assert np.all(uncertainty(lin, len(r0), folds) >= 1.0)

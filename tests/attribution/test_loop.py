@@ -1,5 +1,6 @@
 """The loop on a closed-form toy knee: right effect, right size, penalised knobs, 'unexplained'
-for a residual no candidate makes, nothing for noise, failures reported."""
+for a residual no candidate makes, 'partly explained' for one a candidate only partly makes,
+nothing for noise, failures reported, the floor from controls."""
 
 import numpy as np
 import pytest
@@ -31,7 +32,8 @@ def toy():
 def test_the_hidden_model_effect_is_named_and_sized(toy, name, values, tol):
     meas = measured(toy, _truth(toy, name, values))
     res = run_loop(toy, meas, Settings(CANDIDATES, workers=0), **QUIET)
-    assert res.decision == "selected" and res.found == [name]
+    assert res.decision == "found" and res.found == [name]
+    assert res.outcome == f"found {name}; the rest within noise"
     for p, t in tol.items():
         assert res.chosen[name][p] == pytest.approx(values[p], abs=t)
     before = res.before["tibia_anterior"][1].rms
@@ -91,3 +93,32 @@ def test_worker_processes_give_the_same_answer(toy):
     assert list(parallel.chosen) == list(serial.chosen) == ["prestrain_cruciates"]
     assert parallel.chosen["prestrain_cruciates"]["strain"] == pytest.approx(
         serial.chosen["prestrain_cruciates"]["strain"], rel=1e-9)
+
+
+def test_a_residual_a_candidate_only_partly_makes_is_partly_explained(toy, tmp_path):
+    # A real anterior load plus ringing no candidate makes: the load is fitted, the rest is
+    # far above the floor, so the load is not "found".
+    meas = measured(toy, _truth(toy, "tibial_load", {"anterior": 12.0}),
+                    extra=lambda t: 1.0 * np.sin(2 * np.pi * 3.0 * t))
+    res = run_loop(toy, meas, Settings(CANDIDATES, workers=0), **QUIET)
+    assert res.decision == "partly explained" and res.found == []
+    assert list(res.chosen) == ["tibial_load"]
+    assert res.outcome.startswith("partly explained: tibial_load accounts for ")
+    assert "above the floor" in res.outcome and "the rest unexplained" in res.outcome
+    assert 0.1 < res.explained_share < 0.9
+    text = write_report(tmp_path, res)["markdown"].read_text()
+    assert "Outcome: partly explained" in text and "Not found:" in text
+
+
+def test_controls_set_the_floor(toy):
+    # White noise only: controls' sums of squares sit at n, scattered by about sqrt(2n).
+    meas = measured(toy, _truth(toy, "prestrain_cruciates", {"strain": 0.04}))
+    controls = [measured(toy, {}, seed=s) for s in range(1, 13)]
+    res = run_loop(toy, meas, Settings(CANDIDATES, workers=0), controls=controls, **QUIET)
+    n = res.space.n
+    assert res.floor.controlled and res.floor.mean == pytest.approx(n, rel=0.1)
+    assert res.floor.scatter >= np.sqrt(2 * n)
+    assert res.found == ["prestrain_cruciates"]
+    c = res.rounds[0].selected
+    assert c.uncertainty_source == "scatter over the controls"
+    assert abs(c.values["strain"] - 0.04) < 3 * c.uncertainty["strain"]

@@ -36,7 +36,9 @@ def test_the_short_loop_writes_its_report_and_summary(run_dir):
                  "kinematics_vs_measured.csv"):
         assert (out / name).stat().st_size > 0, name
     summary = json.loads((run_dir / "summary.json").read_text())["passive"]
-    assert summary["decision"].startswith(("selected", "unexplained", "within noise"))
+    assert summary["decision"].startswith(("found", "partly explained", "unexplained",
+                                           "within noise"))
+    assert summary["floor"]["controls"] == 0  # measured data: white-noise floor, said so
     rows = summary["channels"]
     assert set(rows) == {"tibia_internal_rotation", "tibia_anterior", "tibia_proximal"}
     assert rows["tibia_internal_rotation"]["unit"] == "deg"

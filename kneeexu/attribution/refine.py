@@ -1,0 +1,200 @@
+"""Sizing by real runs: from the screening fit to the minimum, and a check that it is one.
+
+Secant (Broyden) Gauss–Newton steps first: one run per candidate per iteration, batched in
+parallel. A secant signature can stall short of the minimum (measured on the knee: a tibial
+load fit stopping at 2.7× the truth's sum of squares), so each fit then takes a fresh
+finite-difference signature at its best point and a Gauss–Newton step from it, repeated while
+the real run lowers the sum of squares by more than a tolerance. A fit whose last fresh step
+still did is reported as not converged.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from .. import effects as fx
+from .fit import Linearisation, rss
+
+# Fresh signatures step half the screening step: closer to the tangent at the optimum.
+FRESH_STEP = 0.5
+# A step moving every parameter by less than this share of its step is no step.
+STILL = 0.02
+
+
+def values(effect: fx.Effect, p) -> dict:
+    return {q.name: float(x) for q, x in zip(effect.parameters, p)}
+
+
+def vectors(effect: fx.Effect):
+    """(neutral, lower, upper, step) of an effect's parameters."""
+    ps = effect.parameters
+    return (np.array([p.neutral for p in ps]), np.array([p.lower for p in ps]),
+            np.array([p.upper for p in ps]), np.array([p.difference_step for p in ps]))
+
+
+def displaced(p0, lower, upper, step, j):
+    """p0 with parameter j moved by its step, towards the inside of its bounds."""
+    p = p0.copy()
+    p[j] = p0[j] + step[j] if p0[j] + step[j] <= upper[j] else p0[j] - step[j]
+    return p
+
+
+@dataclass(frozen=True)
+class Block:
+    """The parameters of one or several effects as one vector (a joint refit fits several)."""
+
+    names: tuple[str, ...]
+
+    def _parts(self):
+        return [(n, fx.get(n)) for n in self.names]
+
+    def bounds(self):
+        vs = [vectors(e) for _, e in self._parts()]
+        return tuple(np.concatenate([v[i] for v in vs]) for i in range(4))
+
+    def vector(self, chosen: dict) -> np.ndarray:
+        return np.concatenate([[chosen[n][q.name] for q in e.parameters]
+                               for n, e in self._parts()])
+
+    def chosen(self, p) -> dict:
+        out, i = {}, 0
+        for n, e in self._parts():
+            out[n] = values(e, p[i:i + e.n_parameters])
+            i += e.n_parameters
+        return out
+
+
+def refine_comparison(ev, name, lin0: Linearisation, pred_base):
+    """Bounded nonlinear least squares of a comparison effect on the cached prediction (no
+    model run: converged by construction)."""
+    effect = fx.get(name)
+
+    def fun(x):
+        p = lin0.p + x * lin0.step
+        return ev.space.vector(effect.adjusted(pred_base, values(effect, p)))
+
+    lo, hi = (lin0.lower - lin0.p) / lin0.step, (lin0.upper - lin0.p) / lin0.step
+    x0 = np.clip((lin0.solve() - lin0.p) / lin0.step, lo, hi)
+    sol = least_squares(fun, x0, bounds=(lo, hi), diff_step=1e-3)
+    p = lin0.p + sol.x * lin0.step
+    J = sol.jac / lin0.step
+    return Linearisation(p, sol.fun, J, lin0.lower, lin0.upper, lin0.step)
+
+
+def secant(ev, chosen, names, lins, cands, max_iterations, progress):
+    """Bounded Gauss–Newton from the screening fit with Broyden updates of the signature, one
+    real run per candidate per iteration. Measured on the knee: fresh signatures at every
+    iterate cost k more runs and converged no faster. Each candidate ends at its best real
+    evaluation, with the latest secant signature."""
+    best = {n: lins[n] for n in names}  # the baseline is a real evaluation
+    nxt = {n: lins[n].solve() for n in names}
+    active = list(names)
+    for it in range(max_iterations):
+        if not active:
+            break
+        outs = ev.residuals([{**chosen, n: values(fx.get(n), nxt[n])} for n in active])
+        still = []
+        for n, (r, _) in zip(active, outs):
+            cands[n].runs += 1
+            if isinstance(r, Exception):
+                cands[n].message = f"refinement run at {values(fx.get(n), nxt[n])}: {r}"
+                continue
+            lins[n] = lins[n].broyden(nxt[n], r)
+            if rss(r) < rss(best[n].r):
+                best[n] = lins[n]
+            p_new = lins[n].solve()
+            if np.max(np.abs(p_new - nxt[n]) / lins[n].step) > STILL:
+                nxt[n] = p_new
+                still.append(n)
+        progress(f"  refinement {it + 1}: {len(active)} run(s), {len(still)} still moving")
+        active = still
+    for n in names:
+        lins[n] = Linearisation(best[n].p, best[n].r, lins[n].J, best[n].lower, best[n].upper,
+                                best[n].step)
+
+
+@dataclass
+class Fresh:
+    """A fit's state after the fresh-signature steps: its linearisation at the best point,
+    whether it converged, the runs it took and what to report."""
+
+    lin: Linearisation
+    converged: bool
+    runs: int = 0
+    message: str = ""
+
+
+def fresh_steps(ev, base: dict, blocks: list[Block], lins: list[Linearisation], restarts: int,
+                tolerance: float, progress=lambda _m: None) -> list[Fresh]:
+    """For each block (fitted on top of ``base``) starting at its real evaluation ``lins[i]``:
+    up to ``restarts`` times, a fresh finite-difference signature at the best point and a
+    Gauss–Newton step from it, kept if its real run lowers the sum of squares by more than
+    ``tolerance``. Converged: the step from a fresh signature is no step, or does not lower
+    it. All blocks' runs are batched."""
+    state = [Fresh(lin, False) for lin in lins]
+    active = list(range(len(blocks)))
+    for _ in range(restarts):
+        if not active:
+            break
+        jobs = []
+        for i in active:
+            lin = state[i].lin
+            for j in range(len(lin.p)):
+                jobs.append((i, j, displaced(lin.p, lin.lower, lin.upper,
+                                             FRESH_STEP * lin.step, j)))
+        outs = ev.residuals([{**base, **blocks[i].chosen(p)} for i, _, p in jobs])
+        cols: dict = {i: {} for i in active}
+        for (i, j, p), (r, _) in zip(jobs, outs):
+            state[i].runs += 1
+            if isinstance(r, Exception):
+                state[i].message = f"fresh signature run at {blocks[i].chosen(p)}: {r}"
+                continue
+            cols[i][j] = (r - state[i].lin.r) / (p[j] - state[i].lin.p[j])
+        stepping, steps = [], []
+        for i in active:
+            lin = state[i].lin
+            if len(cols[i]) < len(lin.p):
+                continue  # a failed run: stays not converged, with its message
+            J = np.column_stack([cols[i][j] for j in range(len(lin.p))])
+            lin = Linearisation(lin.p, lin.r, J, lin.lower, lin.upper, lin.step)
+            state[i].lin = lin
+            p_new = lin.solve()
+            if np.max(np.abs(p_new - lin.p) / lin.step) <= STILL:
+                state[i].converged = True
+                continue
+            stepping.append(i)
+            steps.append(p_new)
+        outs = ev.residuals([{**base, **blocks[i].chosen(p)} for i, p in zip(stepping, steps)])
+        active = []
+        for i, p, (r, _) in zip(stepping, steps, outs):
+            state[i].runs += 1
+            if isinstance(r, Exception):
+                state[i].message = f"fresh step run at {blocks[i].chosen(p)}: {r}"
+                continue
+            drop = rss(state[i].lin.r) - rss(r)
+            if drop > tolerance:
+                state[i].lin = state[i].lin.broyden(p, r)
+                active.append(i)
+            else:
+                state[i].converged = True
+        progress(f"  fresh signatures: {len(stepping)} step(s), {len(active)} still lowering")
+    for s in state:
+        if not s.converged and not s.message:
+            s.message = (f"not converged: the last fresh step still lowered the sum of squares "
+                         f"by more than {tolerance:.3g}")
+    return state
+
+
+def joint_refit(ev, chosen: dict, r: np.ndarray, restarts: int, tolerance: float,
+                progress=lambda _m: None):
+    """All chosen effects refitted together from their values (forward selection fits each
+    with the earlier ones frozen): (chosen, residual, Fresh)."""
+    block = Block(tuple(chosen))
+    p = block.vector(chosen)
+    _, lo, hi, step = block.bounds()
+    lin = Linearisation(p, r, np.zeros((len(r), len(p))), lo, hi, step)
+    state, = fresh_steps(ev, {}, [block], [lin], restarts, tolerance, progress)
+    return block.chosen(state.lin.p), state.lin.r, state
