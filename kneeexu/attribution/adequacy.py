@@ -18,6 +18,8 @@ import numpy as np
 from .fit import Linearisation, rss
 
 SANDWICH_BLOCKS = 8
+# Without controls, the null of a candidate's removal is drawn from white noise at σ.
+WHITE_DRAWS = 200
 
 
 @dataclass(frozen=True)
@@ -98,6 +100,45 @@ def sandwich_sd(lin: Linearisation, times: np.ndarray, rows=None,
         g = A[idx == b].T @ r[idx == b]
         meat += np.outer(g, g)
     return np.sqrt(np.clip(np.diag(bread @ meat @ bread), 0.0, None)) * lin.step
+
+
+def held_out_removal(A: np.ndarray, e: np.ndarray, fold: np.ndarray) -> float:
+    """How much of the sum of squares of ``e`` a fit along the columns of ``A`` removes on
+    held-out data: each fold fitted (unbounded) and scored on the other."""
+    total = 0.0
+    for train in (0, 1):
+        rows = fold == train
+        x = np.linalg.lstsq(A[rows], -e[rows], rcond=None)[0]
+        total += rss((e + A @ x)[~rows])
+    return rss(e) - total
+
+
+@dataclass(frozen=True)
+class Null:
+    """What a candidate removes on held-out data from what a right model leaves: mean and
+    standard deviation over the controls' artefacts (or white-noise draws)."""
+
+    mean: float
+    sd: float
+
+    def z(self, removal: float) -> float:
+        return (removal - self.mean) / self.sd
+
+
+def removal_null(lin: Linearisation, fold: np.ndarray, floor: Floor) -> Null:
+    """The held-out removal of a candidate (its signature ``lin.J``) on each control's
+    artefact, or on seeded white-noise draws without controls: a candidate with many
+    parameters, or one whose signature resembles the lab's artefacts, removes much by chance,
+    so its removal must beat its own null, not a common threshold."""
+    A = _scaled(lin)
+    if floor.controlled:
+        arts = floor.artefacts
+    else:
+        rng = np.random.default_rng(0)
+        arts = [rng.standard_normal(len(lin.r)) for _ in range(WHITE_DRAWS)]
+    removed = np.array([held_out_removal(A, e, fold) for e in arts])
+    return Null(float(removed.mean()),
+                max(float(removed.std(ddof=1)), math.sqrt(2.0 * A.shape[1])))
 
 
 def uncertainty(lin: Linearisation, floor: Floor, times: np.ndarray) -> tuple[np.ndarray, str]:

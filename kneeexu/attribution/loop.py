@@ -4,25 +4,26 @@ is right, add it, rerun. The rules are in docs/residual_loop_rules.md.
 For each round (at most ``max_effects``):
 
 1. Baseline: the model as it stands (with the effects selected so far) against the
-   measurement, as a residual vector in noise units (:class:`~.space.ResidualSpace`). Its sum
-   of squares is compared with the floor, what a right model leaves (:class:`~.adequacy.Floor`:
-   from nothing-hidden controls where given, else white noise): within ``significance``
-   standard deviations of it, there is nothing to explain and the loop stops.
+   measurement, as a residual vector in noise units (:class:`~.space.ResidualSpace`), and its
+   z against the floor, what a right model leaves (:class:`~.adequacy.Floor`: from
+   nothing-hidden controls where given, else white noise).
 2. Signatures: one run per model parameter, each displaced by its step from the current value
    (runs in parallel processes); comparison effects (clock, frame offsets) need no run.
-3. Screen: a bounded linearised least-squares fit per candidate, scored on held-out data.
-4. Refine the ``refine_top`` best model effects (and every comparison effect, which is cheap)
-   by real runs (:mod:`.refine`): secant Gauss–Newton steps, then fresh signatures at the best
-   point until a step no longer lowers the sum of squares (else "not converged").
-5. Score by real runs: each fold's fit run and scored on the other fold; the share of the
-   baseline's excess over the floor removed there, minus ``penalty`` per parameter.
-6. Select the best if its score reaches ``threshold`` and what it removes on held-out data
-   beats the floor's scatter by ``significance``; otherwise the residual is "unexplained" and
-   its signature (which channels, bias or shape, dominant period) is reported.
-7. Adequacy: the selected effect is found only if what is left is at the floor and its fits
-   to independent folds (halves, interleaved blocks, channel groups) agree; otherwise the
-   outcome is "partly explained" and the next round looks in what is left. Several effects
-   found are refitted jointly at the end.
+3. Screen: a bounded linearised least-squares fit per candidate, its held-out removal
+   compared with the same removal on what a right model leaves (its null).
+4. Refine the ``refine_top`` best-ranked model effects (and every comparison effect, which
+   is cheap) by real runs (:mod:`.refine`): secant Gauss–Newton steps, then fresh
+   signatures until the neighbourhood reaches no lower (else "not converged").
+5. Score by real runs: each fold's fit run and scored on the other fold.
+6. Rank: where the baseline stands out of the floor (z ≥ ``significance``), by the held-out
+   share of the excess removed minus ``penalty`` per parameter; at the floor, by the removal
+   against its null. Select the best if its removal beats its null by ``significance``
+   standard deviations and, out of the floor, its share score reaches ``threshold``. Nothing selected:
+   "within noise" (baseline at the floor) or "unexplained" with the residual's signature.
+7. Adequacy: the selected effect is found only if what is left is at the floor, its fits to
+   independent folds (halves, interleaved blocks, channel groups) agree and its fit
+   converged; otherwise the outcome is "partly explained" and the next round looks in what
+   is left. Several effects found are refitted jointly at the end.
 """
 
 from __future__ import annotations
@@ -50,13 +51,13 @@ TOLERANCE = 0.1
 
 @dataclass(frozen=True)
 class Settings:
-    """How the loop decides. penalty and threshold are shares of the baseline's excess sum of
-    squares over the floor (removed on held-out data): an effect must remove at least
-    threshold + penalty × k of it. significance is in standard deviations of the floor's
-    scatter: the baseline must exceed the floor by that much to be looked at, an effect must
-    remove that much on held-out data to be selected, and what it leaves must be within that
-    much of the floor to be found. agreement: how many standard deviations two fold fits may
-    differ by. restarts: fresh-signature steps at the end of a refinement."""
+    """How the loop decides. significance [standard deviations]: an effect's held-out removal
+    must beat its null by that much to be selected, and what it leaves must be within that
+    much of the floor (its scatter) to be found. penalty and threshold are shares of the
+    baseline's excess sum of squares over the floor: where the baseline stands out of the
+    floor, an effect must also remove threshold + penalty × k of it on held-out data.
+    agreement: how many standard deviations two fold fits may differ by. restarts: fresh
+    signatures that end a refinement and check it converged."""
 
     candidates: tuple[str, ...]
     # Each parameter must pay for itself: 10 % of the excess (measured: at 5 % the 5-parameter
@@ -67,7 +68,7 @@ class Settings:
     agreement: float = 3.0
     refine_top: int = 2
     max_iterations: int = 8
-    restarts: int = 2
+    restarts: int = 3
     max_effects: int = 1
     workers: int | None = None
 
@@ -152,6 +153,7 @@ def _score(c: CandidateResult, lin: Linearisation, space, r0, penalty, floor: Fl
     c.explained_held_out = 1.0 - rss_held_out / rss0
     c.explained_excess = (rss0 - rss_held_out) / max(rss0 - floor.mean, 1e-12)
     c.score = c.explained_excess - penalty * c.k
+    c.significance = adequacy.removal_null(lin, space.fold, floor).z(rss0 - rss_held_out)
 
 
 def run_loop(model, measured: dict[str, Series], settings: Settings, *, noise=None,
@@ -242,10 +244,11 @@ def _round(ev: _Evaluator, chosen: dict, r0, pred0, settings: Settings, floor: F
     rss0 = rss(r0)
     z = floor.z(rss0)
     rnd = Round(rss0, z, "within noise")
+    # Every candidate is tested against its own null even when the sum of squares is at the
+    # floor: an effect with a specific signature can stand out of the lab's artefacts long
+    # before the total does (contact stiffness x0.51 left 2123 against a floor of 2202 ± 643).
     progress(f"  baseline: sum of squares {rss0:.4g} over {space.n} samples (floor "
              f"{floor.mean:.4g} ± {floor.scatter:.3g}, z = {z:.1f})")
-    if z < settings.significance:
-        return rnd
     names = [c for c in settings.candidates if c not in chosen]
     cands, lins = {}, {}
     # 2. signatures, every model run of every candidate in one parallel batch
@@ -281,8 +284,16 @@ def _round(ev: _Evaluator, chosen: dict, r0, pred0, settings: Settings, floor: F
         _score(c, lins[name], space, r0, settings.penalty, floor)
         c.values = values(e, lins[name].solve())
     # 4. refine
+    # Out of the floor, the share of the excess a candidate removes ranks it (a specific
+    # signature removing part of a large residual is significant, but not the explanation);
+    # at the floor there is no excess to share, and significance ranks.
+    out_of_floor = z >= settings.significance
+
+    def rank(c):
+        return -(c.score if out_of_floor else c.significance)
+
     model_effects = sorted((n for n in lins if not fx.get(n).comparison),
-                           key=lambda n: -cands[n].score)[:settings.refine_top]
+                           key=lambda n: rank(cands[n]))[:settings.refine_top]
     for name in (n for n in lins if fx.get(n).comparison):
         try:
             lins[name] = refine_comparison(ev, name, lins[name], pred0)
@@ -310,17 +321,19 @@ def _round(ev: _Evaluator, chosen: dict, r0, pred0, settings: Settings, floor: F
         c.uncertainty = values(e, sd)
         c.agreement = adequacy.agreement(lins[name], schemes, floor, space.times,
                                          settings.agreement)
-    ranked = sorted(cands.values(), key=lambda c: (c.stage != "refined", -c.score))
+    ranked = sorted(cands.values(), key=lambda c: (c.stage != "refined", rank(c)))
     rnd.candidates = ranked
     for c in ranked:
-        progress(f"    {c.name:28s} {c.stage:9s} score {c.score:7.3f}  held-out share of "
-                 f"excess {c.explained_excess:7.3f}  {c.values}")
+        progress(f"    {c.name:28s} {c.stage:9s} removal {c.significance:7.1f} σ  held-out "
+                 f"share of excess {c.explained_excess:7.3f}  {c.values}")
     best = ranked[0] if ranked and ranked[0].stage == "refined" else None
-    if (best is not None and best.score >= settings.threshold
-            and rss0 - best.rss_held_out >= settings.significance * floor.scatter):
+    # Where the baseline stands out of the floor, an effect must also remove a share of the
+    # excess that pays for its parameters; below that gate the excess is not defined.
+    pays = not out_of_floor or (best is not None and best.score >= settings.threshold)
+    if best is not None and best.significance >= settings.significance and pays:
         rnd.decision, rnd.selected = "selected", best
     else:
-        rnd.decision = "unexplained"
+        rnd.decision = "unexplained" if out_of_floor else "within noise"
     return rnd
 
 

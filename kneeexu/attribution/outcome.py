@@ -34,6 +34,9 @@ class CandidateResult:
     explained_held_out: float = math.nan   # the same on held-out data
     explained_excess: float = math.nan     # held-out share of the excess over the floor
     score: float = -math.inf               # explained_excess − penalty × k
+    # The held-out removal against the same removal on what a right model leaves (the
+    # controls' artefacts or white noise), in its standard deviations: ranks and selects.
+    significance: float = -math.inf
     stage: str = "screened"                # screened | refined | failed
     converged: bool | None = None          # refined: did the fresh-signature check pass
     runs: int = 0
@@ -51,7 +54,8 @@ class CandidateResult:
         d = {k: getattr(self, k) for k in ("name", "description", "values", "uncertainty",
                                            "uncertainty_source", "rss", "rss_held_out",
                                            "held_out_by", "explained", "explained_held_out",
-                                           "explained_excess", "score", "stage", "converged",
+                                           "explained_excess", "score", "significance", "stage",
+                                           "converged",
                                            "runs", "message")}
         d["parameters"] = [{"name": p, "unit": u} for p, u in zip(self.parameters, self.units)]
         d["fold_values"] = [dict(zip(self.parameters, map(float, v))) for v in self.fold_values]

@@ -3,9 +3,9 @@
 Secant (Broyden) Gauss–Newton steps first: one run per candidate per iteration, batched in
 parallel. A secant signature can stall short of the minimum (measured on the knee: a tibial
 load fit stopping at 2.7× the truth's sum of squares), so each fit then takes a fresh
-finite-difference signature at its best point and a Gauss–Newton step from it, repeated while
-the real run lowers the sum of squares by more than a tolerance. A fit whose last fresh step
-still did is reported as not converged.
+finite-difference signature at its best point; when the Gauss–Newton step it gives predicts no
+drop beyond a tolerance, the fit has converged, else the step is run and the check repeated. A
+fit still lowering when the checks run out is reported as not converged.
 """
 
 from __future__ import annotations
@@ -129,11 +129,12 @@ class Fresh:
 
 def fresh_steps(ev, base: dict, blocks: list[Block], lins: list[Linearisation], restarts: int,
                 tolerance: float, progress=lambda _m: None) -> list[Fresh]:
-    """For each block (fitted on top of ``base``) starting at its real evaluation ``lins[i]``:
-    up to ``restarts`` times, a fresh finite-difference signature at the best point and a
-    Gauss–Newton step from it, kept if its real run lowers the sum of squares by more than
-    ``tolerance``. Converged: the step from a fresh signature is no step, or does not lower
-    it. All blocks' runs are batched."""
+    """For each block (fitted on top of ``base``) starting at its real evaluation ``lins[i]``,
+    up to ``restarts`` times: a fresh finite-difference signature at the best point. If the
+    Gauss–Newton step it gives predicts a drop of the sum of squares below ``tolerance``, the
+    fit has converged (its neighbourhood reaches no lower). Otherwise the step is run (and, if
+    it does not lower the sum of squares, half of it): kept if lower, else converged (no lower
+    point along it). Out of restarts after a kept step: not converged. Runs are batched."""
     state = [Fresh(lin, False) for lin in lins]
     active = list(range(len(blocks)))
     for _ in range(restarts):
@@ -153,7 +154,7 @@ def fresh_steps(ev, base: dict, blocks: list[Block], lins: list[Linearisation], 
                 state[i].message = f"fresh signature run at {blocks[i].chosen(p)}: {r}"
                 continue
             cols[i][j] = (r - state[i].lin.r) / (p[j] - state[i].lin.p[j])
-        stepping, steps = [], []
+        stepping = {}
         for i in active:
             lin = state[i].lin
             if len(cols[i]) < len(lin.p):
@@ -162,29 +163,37 @@ def fresh_steps(ev, base: dict, blocks: list[Block], lins: list[Linearisation], 
             lin = Linearisation(lin.p, lin.r, J, lin.lower, lin.upper, lin.step)
             state[i].lin = lin
             p_new = lin.solve()
-            if np.max(np.abs(p_new - lin.p) / lin.step) <= STILL:
+            predicted = rss(lin.r) - rss(lin.predict(p_new))
+            if predicted <= tolerance or np.max(np.abs(p_new - lin.p) / lin.step) <= STILL:
                 state[i].converged = True
-                continue
-            stepping.append(i)
-            steps.append(p_new)
-        outs = ev.residuals([{**base, **blocks[i].chosen(p)} for i, p in zip(stepping, steps)])
-        active = []
-        for i, p, (r, _) in zip(stepping, steps, outs):
-            state[i].runs += 1
-            if isinstance(r, Exception):
-                state[i].message = f"fresh step run at {blocks[i].chosen(p)}: {r}"
-                continue
-            drop = rss(state[i].lin.r) - rss(r)
-            if drop > tolerance:
-                state[i].lin = state[i].lin.broyden(p, r)
-                active.append(i)
             else:
-                state[i].converged = True
-        progress(f"  fresh signatures: {len(stepping)} step(s), {len(active)} still lowering")
+                stepping[i] = p_new
+        active = []
+        for fraction in (1.0, 0.5):
+            if not stepping:
+                break
+            trial = {i: state[i].lin.p + fraction * (p - state[i].lin.p)
+                     for i, p in stepping.items()}
+            outs = ev.residuals([{**base, **blocks[i].chosen(p)} for i, p in trial.items()])
+            failed_step = {}
+            for (i, p), (r, _) in zip(trial.items(), outs):
+                state[i].runs += 1
+                if isinstance(r, Exception):
+                    state[i].message = f"fresh step run at {blocks[i].chosen(p)}: {r}"
+                    continue
+                if rss(r) < rss(state[i].lin.r):
+                    state[i].lin = state[i].lin.broyden(p, r)
+                    active.append(i)
+                else:
+                    failed_step[i] = stepping[i]
+            stepping = failed_step
+        for i in stepping:  # neither the step nor half of it lowers it: no lower point there
+            state[i].converged = True
+        progress(f"  fresh signatures: {len(active)} fit(s) still lowering")
     for s in state:
         if not s.converged and not s.message:
-            s.message = (f"not converged: the last fresh step still lowered the sum of squares "
-                         f"by more than {tolerance:.3g}")
+            s.message = (f"not converged: still lowering the sum of squares after {restarts} "
+                         "fresh signatures")
     return state
 
 

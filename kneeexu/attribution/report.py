@@ -58,15 +58,18 @@ def markdown(result, title: str) -> str:
              "floor) / its scatter.", "",
              f"Sum of squares {result.rss_before:.4g} before, {result.rss_after:.4g} after "
              f"(z = {fl.z(result.rss_before):.1f} → {result.z_after:.1f}).", "",
-             f"Rules (docs/residual_loop_rules.md): look for an effect only if z ≥ "
-             f"{st.significance:g}; score = held-out share of the excess over the floor "
-             f"removed (each fold's fit run and scored on the other fold) − {st.penalty:g} × "
-             f"parameters; select the best if score ≥ {st.threshold:g} and what it removes on "
-             f"held-out data exceeds {st.significance:g} × the floor's scatter. A selected "
-             f"effect is **found** only if what is left has z ≤ {st.significance:g}, its fits "
-             f"to the two folds of every scheme (halves, interleaved blocks, channel groups) "
-             f"agree within {st.agreement:g} σ, and its fit converged; otherwise the outcome "
-             f"is \"partly explained\". Up to {st.max_effects} effect(s).", ""]
+             f"Rules (docs/residual_loop_rules.md): each candidate's held-out removal (each "
+             f"fold's fit run and scored on the other fold) is compared with the same removal "
+             f"on what a right model leaves ({fl.source}). Where the baseline's z ≥ "
+             f"{st.significance:g}, candidates rank by the held-out share of the excess "
+             f"removed − {st.penalty:g} × parameters and the best must reach {st.threshold:g}; "
+             f"at the floor they rank by their removal against its null. The best is "
+             f"selected if that removal beats its null by {st.significance:g} σ. A selected "
+             f"effect is **found** only if what is left "
+             f"has z ≤ {st.significance:g}, its fits to the two folds of every scheme "
+             f"(halves, interleaved blocks, channel groups) agree within {st.agreement:g} σ, "
+             f"and its fit converged; otherwise the outcome is \"partly explained\". Up to "
+             f"{st.max_effects} effect(s).", ""]
     lines += ["## Error per channel", "",
               "| channel | σ (noise) | RMS before | RMS after | bias before | bias after |",
               "|---|---|---|---|---|---|"]
@@ -91,14 +94,15 @@ def markdown(result, title: str) -> str:
             lines += ([f"Not found: {'; '.join(rnd.failed)}.", ""] if rnd.failed else
                       ["It passes the adequacy test.", ""])
         if rnd.candidates:
-            lines += ["| candidate | k | stage | converged | held-out share of excess | score "
-                      "| fit | fold agreement | note |",
-                      "|---|---|---|---|---|---|---|---|---|"]
+            lines += ["| candidate | k | stage | converged | removal vs its null | held-out "
+                      "share of excess | share score | fit | fold agreement | note |",
+                      "|---|---|---|---|---|---|---|---|---|---|"]
             for c in rnd.candidates:
                 conv = {None: "-", True: "yes", False: "no"}[c.converged]
                 lines.append(f"| {c.name} | {c.k} | {c.stage} | {conv} | "
-                             f"{c.explained_excess:.3f} ({c.held_out_by}) | {c.score:.3f} | "
-                             f"{_fit_text(c)} | {_agreement_text(c)} | {c.message or ''} |")
+                             f"{c.significance:.1f} σ | {c.explained_excess:.3f} "
+                             f"({c.held_out_by}) | {c.score:.3f} | {_fit_text(c)} | "
+                             f"{_agreement_text(c)} | {c.message or ''} |")
     if result.joint is not None:
         j = result.joint
         lines += ["", "## Joint refit", "",
@@ -122,14 +126,14 @@ def plot_candidates(path: Path, result) -> Path:
     fig, ax = plt.subplots(figsize=(7.0, 3.5), dpi=100)
     if rnd and rnd.candidates:
         names = [c.name for c in rnd.candidates]
-        scores = [max(c.score, -0.5) for c in rnd.candidates]
+        scores = [max(c.significance, -5.0) for c in rnd.candidates]
         colours = ["C2" if rnd.selected is c and rnd.adequate else
                    "C1" if rnd.selected is c else "C0" for c in rnd.candidates]
         ax.barh(names, scores, color=colours)
-        ax.axvline(result.settings.threshold, color="C3", ls="--", label="threshold")
+        ax.axvline(result.settings.significance, color="C3", ls="--", label="significance")
         ax.invert_yaxis()
         ax.legend(fontsize=8)
-    ax.set_xlabel("score (held-out share of excess − penalty × k)")
+    ax.set_xlabel("held-out removal against its null [σ]")
     ax.set_title(f"candidates, last round: {result.decision}", fontsize=9)
     ax.grid(alpha=0.3, axis="x")
     fig.tight_layout()

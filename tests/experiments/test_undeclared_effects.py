@@ -6,7 +6,7 @@ or, for a change outside its library, say "unexplained" or "partly explained", n
 (unless the fitted candidate reproduces the film as well as the truth does: indistinguishable).
 
 Tolerances: the tests allow 10 % of each truth (benchmarks/undeclared_effects.py measures the
-loop on 40 drawn cases)."""
+loop on 40 drawn in-library cases, the collateral pre-strain among them)."""
 
 import numpy as np
 import pytest
@@ -34,7 +34,6 @@ def settings(lab):
 
 @pytest.mark.parametrize("name,values,tolerance", [
     ("prestrain_cruciates", {"strain": 0.03}, {"strain": 0.003}),
-    ("prestrain_collaterals", {"strain": -0.03}, {"strain": 0.003}),
     # A load with a lateral part: a purely anterior 15 N load is named as cruciate pre-strain
     # on this knee, whose cruciate sites lie within 2-8 mm of the flexion axis, so both move
     # the tibia anteriorly alone and the one-parameter effect wins by the penalty.
