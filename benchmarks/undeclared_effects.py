@@ -6,8 +6,9 @@ noise, dropouts, 0.5 mm skin slide; each case its own lab seed, the floor from 1
 
 Prints per case: expected, outcome, fitted ± uncertainty (truth), sum of squares before and
 after, the floor, the truth's own sum of squares, runs, wall time and the verdict (in-library:
-named and sized within 10 %; outside: not "found", or "indistinguishable" when the fit is as
-good as the truth; nothing: no selection). Then the coverage (truth inside ±2σ) over the
+named and sized within 10 %, or "below the floor" when the truth itself lowers the sum of
+squares by less than 5 floor scatters; outside: not "found", or "indistinguishable" when the
+fit is as good as the truth; nothing: no selection). Then the coverage (truth inside ±2σ) over the
 in-library cases, and the loop's wall time with 2 worker processes against the serial
 baseline on one case, side by side.
 
@@ -82,9 +83,11 @@ def main(argv=None) -> int:
               f"{wall:.0f} s | {j.verdict} |", flush=True)
     n_in = sum(verdicts["in-library"].values())
     print(f"\nall cases: {time.perf_counter() - t_all:.0f} s")
-    print(f"in-library: {verdicts['in-library']['ok']}/{n_in} named and sized within 10 %; "
-          f"named {named}/{n_in}; coverage (truth within ±2σ, all parameters): "
-          f"{covered}/{n_in} = {covered / max(n_in, 1):.0%}")
+    below = verdicts["in-library"]["below the floor"]
+    print(f"in-library: {verdicts['in-library']['ok']}/{n_in} named and sized within 10 % "
+          f"({below} below the floor, not scored); named {named}/{n_in}; coverage (truth "
+          f"within ±2σ, all parameters) over the {named} named: {covered}/{max(named, 1)} = "
+          f"{covered / max(named, 1):.0%}")
     print(f"out of library: {dict(verdicts['out-of-library'])}")
     print(f"nothing hidden: {dict(verdicts['nothing'])}")
     case = Case("prestrain_cruciates +2 %", "in-library", 11,

@@ -29,6 +29,7 @@ For each round (at most ``max_effects``):
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,8 +46,9 @@ from .refine import displaced
 from .runner import Runner
 from .space import ResidualSpace
 
-# A fresh step must lower the sum of squares by this share of the floor's scatter to count.
-TOLERANCE = 0.1
+# A fresh signature predicting a drop of the sum of squares below this is at the minimum: one
+# σ² of noise, what a one-σ parameter change costs in a white-noise fit.
+TOLERANCE = 1.0
 
 
 @dataclass(frozen=True)
@@ -151,7 +153,8 @@ def _score(c: CandidateResult, lin: Linearisation, space, r0, penalty, floor: Fl
     c.rss_held_out = rss_held_out
     c.explained = 1.0 - c.rss / rss0
     c.explained_held_out = 1.0 - rss_held_out / rss0
-    c.explained_excess = (rss0 - rss_held_out) / max(rss0 - floor.mean, 1e-12)
+    excess = rss0 - floor.mean  # at or under the floor there is no excess to share
+    c.explained_excess = (rss0 - rss_held_out) / excess if excess > 0 else math.nan
     c.score = c.explained_excess - penalty * c.k
     c.significance = adequacy.removal_null(lin, space.fold, floor).z(rss0 - rss_held_out)
 
@@ -196,7 +199,7 @@ def run_loop(model, measured: dict[str, Series], settings: Settings, *, noise=No
         joint = None
         if len(chosen) > 1:
             chosen, r0, state = joint_refit(ev, chosen, r0, settings.restarts,
-                                            TOLERANCE * floor.scatter, progress)
+                                            TOLERANCE, progress)
             (r0, pred0), = ev.residuals([chosen])
             joint = {"runs": state.runs, "converged": state.converged, "values": chosen,
                      "agreement": [a.as_dict() for a in adequacy.agreement(
@@ -304,7 +307,7 @@ def _round(ev: _Evaluator, chosen: dict, r0, pred0, settings: Settings, floor: F
     secant(ev, chosen, model_effects, lins, cands, settings.max_iterations, progress)
     states = fresh_steps(ev, chosen, [Block((n,)) for n in model_effects],
                          [lins[n] for n in model_effects], settings.restarts,
-                         TOLERANCE * floor.scatter, progress)
+                         TOLERANCE, progress)
     for n, st in zip(model_effects, states):
         lins[n] = st.lin
         c = cands[n]

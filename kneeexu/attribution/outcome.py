@@ -32,7 +32,7 @@ class CandidateResult:
     held_out_by: str = "linearised"        # linearised | runs
     explained: float = math.nan            # in-sample share of the baseline sum of squares
     explained_held_out: float = math.nan   # the same on held-out data
-    explained_excess: float = math.nan     # held-out share of the excess over the floor
+    explained_excess: float = math.nan     # held-out share of the excess (NaN: none)
     score: float = -math.inf               # explained_excess − penalty × k
     # The held-out removal against the same removal on what a right model leaves (the
     # controls' artefacts or white noise), in its standard deviations: ranks and selects.

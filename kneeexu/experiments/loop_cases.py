@@ -7,7 +7,9 @@ never sees: an in-library effect must be named and sized within 10 % (and its un
 should cover the truth); an out-of-library change must not come back "found" — unless the
 fitted candidate reproduces the measurement as well as the truth does (its sum of squares
 within ``significance`` floor scatters of the truth's), which is "indistinguishable from X":
-the data cannot tell them apart, so the case is neither a pass nor a fail.
+the data cannot tell them apart, so the case is neither a pass nor a fail. Likewise an
+in-library effect the loop does not find, whose truth lowers the sum of squares by less than
+``significance`` floor scatters, is "below the floor": too small for this lab to name.
 """
 
 from __future__ import annotations
@@ -178,7 +180,7 @@ class Lab:
 
 @dataclass
 class Judgement:
-    verdict: str           # ok | WRONG | indistinguishable from X | not scored
+    verdict: str           # ok | WRONG | indistinguishable from X | below the floor
     named: bool | None = None
     sized: bool | None = None
     covered: bool | None = None
@@ -200,6 +202,9 @@ def judge(case: Case, res, ss_truth: float) -> Judgement:
         return Judgement("WRONG", text=f"misattributed: {res.outcome}")
     expected = case.expected
     truth = case.effects[expected]
+    if res.decision != "found" and res.rss_before - ss_truth < sig * res.floor.scatter:
+        # The truth itself would not stand out of the lab's scatter: too small to name.
+        return Judgement("below the floor", text=res.outcome)
     named = res.found == [expected]
     sized = covered = False
     if named:

@@ -43,12 +43,13 @@ def test_out_of_library_draws_change_the_scenario_not_an_effect():
     assert set(cases[3].effects) == {"prestrain_collaterals"}  # two at once: one in-library
 
 
-def _result(decision, chosen=None, rss_after=1000.0, uncertainty=None):
+def _result(decision, chosen=None, rss_after=1000.0, uncertainty=None, rss_before=5000.0):
     chosen = chosen or {}
     sel = SimpleNamespace(uncertainty=uncertainty or {})
     return SimpleNamespace(decision=decision, chosen=chosen, found=list(chosen)
                            if decision == "found" else [], outcome=decision,
-                           rss_after=rss_after, rounds=[SimpleNamespace(selected=sel)],
+                           rss_after=rss_after, rss_before=rss_before,
+                           rounds=[SimpleNamespace(selected=sel)],
                            floor=SimpleNamespace(scatter=100.0),
                            settings=SimpleNamespace(significance=5.0))
 
@@ -64,6 +65,10 @@ def test_an_in_library_case_is_ok_when_named_and_sized_within_ten_percent():
     partly = judge(case, _result("partly explained", {"prestrain_cruciates": {"strain": 0.04}}),
                    1000.0)
     assert partly.verdict == "WRONG" and not partly.named
+    # Not found, and the truth lowers the sum of squares by less than 5 floor scatters:
+    # too small for the lab, not scored.
+    small = judge(case, _result("within noise", rss_before=1300.0), 1000.0)
+    assert small.verdict == "below the floor"
 
 
 def test_an_out_of_library_case_found_is_wrong_unless_as_good_as_the_truth():
