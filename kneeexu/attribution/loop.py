@@ -46,10 +46,6 @@ from .refine import displaced
 from .runner import Runner
 from .space import ResidualSpace
 
-# A fresh signature predicting a drop of the sum of squares below this is at the minimum: one
-# σ² of noise, what a one-σ parameter change costs in a white-noise fit.
-TOLERANCE = 1.0
-
 
 @dataclass(frozen=True)
 class Settings:
@@ -199,7 +195,7 @@ def run_loop(model, measured: dict[str, Series], settings: Settings, *, noise=No
         joint = None
         if len(chosen) > 1:
             chosen, r0, state = joint_refit(ev, chosen, r0, settings.restarts,
-                                            TOLERANCE, progress)
+                                            _sd(floor, space), progress)
             (r0, pred0), = ev.residuals([chosen])
             joint = {"runs": state.runs, "converged": state.converged, "values": chosen,
                      "agreement": [a.as_dict() for a in adequacy.agreement(
@@ -212,6 +208,11 @@ def run_loop(model, measured: dict[str, Series], settings: Settings, *, noise=No
                       compare(predicted_before, space.measured_series),
                       compare(pred0, space.measured_series), signature(space, r0), runs,
                       rss_first, rss(r0), failed, joint)
+
+
+def _sd(floor: Floor, space: ResidualSpace):
+    """Parameter uncertainty at a linearisation: the step a converged fit no longer needs."""
+    return lambda lin: adequacy.uncertainty(lin, floor, space.times)[0]
 
 
 def _failed_tests(rnd: Round, settings: Settings) -> list[str]:
@@ -307,7 +308,7 @@ def _round(ev: _Evaluator, chosen: dict, r0, pred0, settings: Settings, floor: F
     secant(ev, chosen, model_effects, lins, cands, settings.max_iterations, progress)
     states = fresh_steps(ev, chosen, [Block((n,)) for n in model_effects],
                          [lins[n] for n in model_effects], settings.restarts,
-                         TOLERANCE, progress)
+                         _sd(floor, space), progress)
     for n, st in zip(model_effects, states):
         lins[n] = st.lin
         c = cands[n]

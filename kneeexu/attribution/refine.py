@@ -3,9 +3,9 @@
 Secant (Broyden) Gauss–Newton steps first: one run per candidate per iteration, batched in
 parallel. A secant signature can stall short of the minimum (measured on the knee: a tibial
 load fit stopping at 2.7× the truth's sum of squares), so each fit then takes a fresh
-finite-difference signature at its best point; when the Gauss–Newton step it gives predicts no
-drop beyond a tolerance, the fit has converged, else the step is run and the check repeated. A
-fit still lowering when the checks run out is reported as not converged.
+finite-difference signature at its best point; when the Gauss–Newton step it gives is smaller
+than the parameters' uncertainty, the fit has converged, else the step is run and the check
+repeated. A fit still lowering when the checks run out is reported as not converged.
 """
 
 from __future__ import annotations
@@ -128,13 +128,14 @@ class Fresh:
 
 
 def fresh_steps(ev, base: dict, blocks: list[Block], lins: list[Linearisation], restarts: int,
-                tolerance: float, progress=lambda _m: None) -> list[Fresh]:
+                sd, progress=lambda _m: None) -> list[Fresh]:
     """For each block (fitted on top of ``base``) starting at its real evaluation ``lins[i]``,
     up to ``restarts`` times: a fresh finite-difference signature at the best point. If the
-    Gauss–Newton step it gives predicts a drop of the sum of squares below ``tolerance``, the
-    fit has converged (its neighbourhood reaches no lower). Otherwise the step is run (and, if
-    it does not lower the sum of squares, half of it): kept if lower, else converged (no lower
-    point along it). Out of restarts after a kept step: not converged. Runs are batched."""
+    Gauss–Newton step it gives moves every parameter by less than its standard uncertainty
+    (``sd(lin)``, parameter units), the fit has converged: its neighbourhood points nowhere
+    the data could tell apart. Otherwise the step is run (and, if it does not lower the sum of
+    squares, half of it): kept if lower, else converged (no lower point along it). Out of
+    restarts after a kept step: not converged. Runs are batched."""
     state = [Fresh(lin, False) for lin in lins]
     active = list(range(len(blocks)))
     for _ in range(restarts):
@@ -163,8 +164,7 @@ def fresh_steps(ev, base: dict, blocks: list[Block], lins: list[Linearisation], 
             lin = Linearisation(lin.p, lin.r, J, lin.lower, lin.upper, lin.step)
             state[i].lin = lin
             p_new = lin.solve()
-            predicted = rss(lin.r) - rss(lin.predict(p_new))
-            if predicted <= tolerance or np.max(np.abs(p_new - lin.p) / lin.step) <= STILL:
+            if np.all(np.abs(p_new - lin.p) <= sd(lin)):
                 state[i].converged = True
             else:
                 stepping[i] = p_new
@@ -197,7 +197,7 @@ def fresh_steps(ev, base: dict, blocks: list[Block], lins: list[Linearisation], 
     return state
 
 
-def joint_refit(ev, chosen: dict, r: np.ndarray, restarts: int, tolerance: float,
+def joint_refit(ev, chosen: dict, r: np.ndarray, restarts: int, sd,
                 progress=lambda _m: None):
     """All chosen effects refitted together from their values (forward selection fits each
     with the earlier ones frozen): (chosen, residual, Fresh)."""
@@ -205,5 +205,5 @@ def joint_refit(ev, chosen: dict, r: np.ndarray, restarts: int, tolerance: float
     p = block.vector(chosen)
     _, lo, hi, step = block.bounds()
     lin = Linearisation(p, r, np.zeros((len(r), len(p))), lo, hi, step)
-    state, = fresh_steps(ev, {}, [block], [lin], restarts, tolerance, progress)
+    state, = fresh_steps(ev, {}, [block], [lin], restarts, sd, progress)
     return block.chosen(state.lin.p), state.lin.r, state
