@@ -66,7 +66,7 @@ class Settings:
     agreement: float = 3.0
     refine_top: int = 2
     max_iterations: int = 8
-    restarts: int = 3
+    restarts: int = 6
     max_effects: int = 1
     workers: int | None = None
 

@@ -177,7 +177,7 @@ class ResidualLoop:
     refine_top: int = field(default=2, metadata={"nonnegative": True})
     max_iterations: int = field(default=8, metadata={"nonnegative": True})
     # Fresh-signature Gauss–Newton steps that end each refinement (and check it converged).
-    restarts: int = field(default=3, metadata={"nonnegative": True})
+    restarts: int = field(default=6, metadata={"nonnegative": True})
     max_effects: int = field(default=1, metadata={"positive": True})
     workers: int = field(default=2, metadata={"nonnegative": True})
     # Noise level per channel (internal units: mm, rad); channels not listed are estimated
