@@ -31,6 +31,7 @@ class Floor:
     scatter: float
     source: str
     artefacts: tuple = field(default=(), repr=False)
+    _white: list = field(default_factory=list, repr=False, compare=False)
 
     @classmethod
     def white(cls, n: int) -> "Floor":
@@ -48,6 +49,16 @@ class Floor:
     @property
     def controlled(self) -> bool:
         return bool(self.artefacts)
+
+    def null_draws(self, n: int) -> tuple:
+        """What a right model may leave: the controls' artefacts, or (without controls)
+        seeded white-noise draws, made once per floor."""
+        if self.artefacts:
+            return self.artefacts
+        if not self._white or len(self._white[0]) != n:
+            rng = np.random.default_rng(0)
+            self._white[:] = [rng.standard_normal(n) for _ in range(WHITE_DRAWS)]
+        return tuple(self._white)
 
     def z(self, ss: float) -> float:
         return (ss - self.mean) / self.scatter
@@ -131,12 +142,7 @@ def removal_null(lin: Linearisation, fold: np.ndarray, floor: Floor) -> Null:
     parameters, or one whose signature resembles the lab's artefacts, removes much by chance,
     so its removal must beat its own null, not a common threshold."""
     A = _scaled(lin)
-    if floor.controlled:
-        arts = floor.artefacts
-    else:
-        rng = np.random.default_rng(0)
-        arts = [rng.standard_normal(len(lin.r)) for _ in range(WHITE_DRAWS)]
-    removed = np.array([held_out_removal(A, e, fold) for e in arts])
+    removed = np.array([held_out_removal(A, e, fold) for e in floor.null_draws(len(lin.r))])
     return Null(float(removed.mean()),
                 max(float(removed.std(ddof=1)), math.sqrt(2.0 * A.shape[1])))
 

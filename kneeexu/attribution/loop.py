@@ -347,23 +347,20 @@ def _held_out_by_runs(ev, chosen, names, lins, cands, r0, settings, floor):
     fold = ev.space.fold
     jobs = [(n, f, lins[n].solve(fold == f)) for n in names for f in (0, 1)]
     outs = ev.residuals([{**chosen, n: values(fx.get(n), p)} for n, f, p in jobs])
-    total = {n: 0.0 for n in names}
+    total: dict = {n: 0.0 for n in names}   # None: a fold's run failed
     fits: dict = {n: [None, None] for n in names}
     for (n, f, p), (r, _) in zip(jobs, outs):
         if not fx.get(n).comparison:
             cands[n].runs += 1
-        if isinstance(r, Exception) or total[n] is None:
-            if isinstance(r, Exception):
-                cands[n].message = "; ".join(m for m in (
-                    cands[n].message, f"held-out run at {values(fx.get(n), p)}: {r}") if m)
+        if isinstance(r, Exception):
+            cands[n].message = "; ".join(m for m in (
+                cands[n].message, f"held-out run at {values(fx.get(n), p)}: {r}") if m)
             total[n] = None
-            continue
-        total[n] += rss(r[fold != f])
-        fits[n][f] = p
+        elif total[n] is not None:
+            total[n] += rss(r[fold != f])
+            fits[n][f] = p
     for n in names:
         c = cands[n]
-        if total[n] is None:
-            _score(c, lins[n], ev.space, r0, settings.penalty, floor)
-            continue
-        c.fold_values, c.held_out_by = tuple(fits[n]), "runs"
+        if total[n] is not None:
+            c.fold_values, c.held_out_by = tuple(fits[n]), "runs"
         _score(c, lins[n], ev.space, r0, settings.penalty, floor, rss_held_out=total[n])

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import effects as fx
-from ..attribution import ResidualSpace, Settings, run_loop
+from ..attribution import Settings, run_loop
 from ..attribution.fit import rss
 from .flexion_model import FlexionModel, tibia_trajectory
 from .virtual_kinematics import DEFAULT_LAB, controls, measure
@@ -174,8 +174,7 @@ class Lab:
         meas, truth = self.film(case)
         res = run_loop(self.model, meas, settings, controls=self.controls(case.noise),
                        progress=progress)
-        space = ResidualSpace(meas)
-        return res, rss(space.vector(truth))
+        return res, rss(res.space.vector(truth))
 
 
 @dataclass
