@@ -67,6 +67,8 @@ class Effect:
     build: Callable = field(repr=False)
     # (predicted {name: Series}, values) -> predicted; None: the effect changes the model.
     adjust: Callable | None = field(default=None, repr=False)
+    # What it changes: "knee" (any knee experiment) or "gait" (a gait forward dynamics).
+    level: str = "knee"
 
     @property
     def comparison(self) -> bool:
@@ -92,7 +94,13 @@ class Effect:
 
     def overrides(self, scenario, values: Mapping[str, float] | None = None) -> dict:
         """Scenario overrides for ``values`` (neutral where not given)."""
-        return {} if self.comparison else self.build(scenario, self.values(values))
+        if self.comparison:
+            return {}
+        if self.level == "gait" and not hasattr(scenario.experiment, "fd"):
+            raise InputError(f"effect '{self.name}' changes a gait forward dynamics",
+                             key="experiment.kind", expected="gait_fd",
+                             got=type(scenario.experiment).__name__)
+        return self.build(scenario, self.values(values))
 
     def adjusted(self, predicted: Mapping, values: Mapping[str, float] | None = None) -> dict:
         """The predicted channels as the comparison sees them (unchanged for model effects)."""
@@ -157,6 +165,50 @@ def _tibial_load(scenario, v):
     return {"experiment": {"tibial_force": [v["anterior"], 0.0, v["lateral"]]}}
 
 
+# The knee's flexors on the right leg (lenhart2015's names): hamstrings and gastrocnemius,
+# whose co-contraction with the quadriceps presses the knee together in stance.
+KNEE_FLEXORS = ("bflh_r", "bfsh_r", "semimem_r", "semiten_r", "gaslat_r", "gasmed_r")
+
+
+def _co_contraction(scenario, v):
+    if v["share"] == 0.0:   # neutral: no tone entries at all
+        return {}
+    return {"experiment": {"fd": {"muscles": {"tone": {m: v["share"] for m in KNEE_FLEXORS}}}}}
+
+
+def _muscle_gains(scenario, v):
+    # P, I and D of every muscle scale together: P = Fmax / full_force_error.
+    base = scenario.experiment.fd.muscles.full_force_error
+    return {"experiment": {"fd": {"muscles": {"full_force_error": base / v["scale"]}}}}
+
+
+def _stabiliser(scenario, v):
+    st = scenario.experiment.fd.stabiliser
+    return {"experiment": {"fd": {"stabiliser": {
+        "stiffness": st.stiffness * v["scale"],
+        "rotational_stiffness": st.rotational_stiffness * v["scale"]}}}}
+
+
+# Half the distance between the implant's medial and lateral lines of action in the tray frame
+# [mm]: the measured forces' lines cross the dish height at +21.5 and −21.3 mm on og1
+# (docs/implant_knee.md).
+TRAY_HALF_SPACING = 21.4
+
+
+def _contact_shift(predicted, v):
+    # The centre of pressure moved medially by δ with the total unchanged: the split of a total
+    # F between lines at ±c moves F·δ / (2c) from the lateral line to the medial one.
+    out = dict(predicted)
+    med, lat, tot = (predicted.get(f"tray_{p}") for p in ("medial", "lateral", "total"))
+    if med is None or lat is None or v["medial"] == 0.0:
+        return out
+    total = tot.values if tot is not None else med.values + lat.values
+    moved = total * v["medial"] / (2.0 * TRAY_HALF_SPACING)
+    out["tray_medial"] = dataclasses.replace(med, values=med.values + moved)
+    out["tray_lateral"] = dataclasses.replace(lat, values=lat.values - moved)
+    return out
+
+
 def _shift_clock(predicted, v):
     return {k: dataclasses.replace(s, time=s.time + v["offset"]) for k, s in predicted.items()}
 
@@ -207,6 +259,25 @@ def _declare() -> dict[str, Effect]:
         Effect("tibial_load", "external force on the tibia (tibia frame), not modelled",
                (Parameter("anterior", "N", -40.0, 40.0, 0.0, step=4.0),
                 Parameter("lateral", "N", -40.0, 40.0, 0.0, step=4.0)), _tibial_load),
+        # Gait level (a gait forward dynamics with the implant knee, kneeexu.experiments.
+        # gait_model): the muscles' co-contraction and controller, the implant's placement.
+        Effect("co_contraction", "tone of the hamstrings and gastrocnemius (share of their "
+               "maximum force) that the length PID does not make",
+               (Parameter("share", "1", 0.0, 0.1, 0.0, step=0.01),), _co_contraction,
+               level="gait"),
+        # 0.25-4: full force at 8 down to 0.5 mm of length error (the default is 2 mm).
+        Effect("muscle_gains", "the right leg's muscle PID gains (P, I, D together), scaled",
+               (Parameter("scale", "1", 0.25, 4.0, 1.0, step=0.1),), _muscle_gains,
+               level="gait"),
+        # The pelvis stabiliser stands in for what the body's own balance does; how much of
+        # the horizontal load it takes is a modelling choice, not anatomy.
+        Effect("stabiliser", "the pelvis stabiliser's stiffness (translation and rotation), "
+               "scaled", (Parameter("scale", "1", 0.1, 3.0, 1.0, step=0.1),), _stabiliser,
+               level="gait"),
+        Effect("implant_ml_offset", "the implant's contact centre of pressure placed medially "
+               "by δ in the tray frame (total unchanged), comparison only",
+               (Parameter("medial", "mm", -6.0, 6.0, 0.0, step=0.5),), lambda s, v: {},
+               adjust=_contact_shift),
         Effect("clock_offset", "clock offset between prediction and measurement",
                (Parameter("offset", "s", -0.25, 0.25, 0.0, step=0.01),), lambda s, v: {},
                adjust=_shift_clock),

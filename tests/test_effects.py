@@ -7,6 +7,7 @@ from kneeexu.errors import InputError
 from kneeexu.paths import PROJECT_ROOT
 
 FLEXION = PROJECT_ROOT / "scenarios" / "knee_passive_flexion.yaml"
+JW = PROJECT_ROOT / "scenarios" / "gait_normal_jw.yaml"
 
 
 @pytest.fixture(scope="module")
@@ -14,10 +15,20 @@ def base():
     return scenario.load(FLEXION)
 
 
-@pytest.mark.parametrize("name", list(effects.EFFECTS))
+@pytest.mark.parametrize("name", [n for n, e in effects.EFFECTS.items() if e.level == "knee"])
 def test_neutral_values_leave_the_scenario_as_it_is(base, name):
     ov = effects.get(name).overrides(base)
     assert scenario.to_plain(scenario.load(FLEXION, overrides=ov)) == scenario.to_plain(base)
+
+
+@pytest.mark.parametrize("name", [n for n, e in effects.EFFECTS.items() if e.level == "gait"])
+def test_gait_effects_are_neutral_on_a_walk_and_refused_on_a_knee(base, name, gc4_jw):
+    walk = scenario.load(JW)
+    ov = effects.get(name).overrides(walk)
+    assert scenario.to_plain(scenario.load(JW, overrides=ov)) == scenario.to_plain(walk)
+    with pytest.raises(InputError, match="gait forward dynamics") as err:
+        effects.get(name).overrides(base)
+    assert "experiment.kind" in str(err.value)
 
 
 def test_prestrain_shortens_the_group_through_reference_strain_or_l0(base):
@@ -109,3 +120,38 @@ def test_comparison_effects_adjust_the_predictions_not_the_model(base):
     assert out["patella_lateral"] is pred["patella_lateral"]
     # A model effect leaves the predictions alone.
     assert effects.get("contact_stiffness").adjusted(pred, {"scale": 2.0}) == pred
+
+
+def test_gait_effects_change_the_muscles_they_name(gc4_jw):
+    base = scenario.load(JW)
+    sc = scenario.load(JW, overrides=effects.overrides(
+        base, {"co_contraction": {"share": 0.04}, "muscle_gains": {"scale": 0.5},
+               "stabiliser": {"scale": 0.5}}))
+    st = sc.experiment.fd.stabiliser
+    assert st.stiffness == pytest.approx(0.5 * base.experiment.fd.stabiliser.stiffness)
+    assert st.rotational_stiffness == pytest.approx(
+        0.5 * base.experiment.fd.stabiliser.rotational_stiffness)
+    assert st.damping == base.experiment.fd.stabiliser.damping
+    m = sc.experiment.fd.muscles
+    assert dict(m.tone) == {name: pytest.approx(0.04) for name in effects.KNEE_FLEXORS}
+    # Half the gains: full force at twice the length error.
+    assert m.full_force_error == pytest.approx(2.0 * base.experiment.fd.muscles.full_force_error)
+
+
+def test_the_implant_offset_moves_load_between_the_dishes_total_unchanged():
+    import numpy as np
+
+    from kneeexu.residuals import Series
+
+    t = np.linspace(0.0, 1.0, 5)
+    pred = {f"tray_{p}": Series(f"tray_{p}", "N", t, np.full(5, v))
+            for p, v in (("medial", 600.0), ("lateral", 400.0), ("total", 1000.0))}
+    shift = effects.get("implant_ml_offset")
+    assert shift.comparison
+    # By hand: lines of action at ±21.4 mm; a centre of pressure 2.14 mm more medial moves
+    # 1000 N · 2.14 / 42.8 = 50 N from the lateral dish to the medial one.
+    out = shift.adjusted(pred, {"medial": 2.14})
+    assert np.allclose(out["tray_medial"].values, 650.0)
+    assert np.allclose(out["tray_lateral"].values, 350.0)
+    assert out["tray_total"] is pred["tray_total"]
+    assert shift.adjusted(pred, {"medial": 0.0}) == pred

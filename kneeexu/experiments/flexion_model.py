@@ -27,7 +27,9 @@ TIBIA_CHANNELS = ("tibia_flexion", "tibia_adduction", "tibia_internal_rotation",
 _GEOMETRY: dict = {}
 
 
-def _geometry(spec):
+def cached_geometry(spec):
+    """The knee geometry of a scenario's geometry section, loaded once per process (the
+    loop's models call describe_knee once per run)."""
     if spec not in _GEOMETRY:
         _GEOMETRY[spec] = load_knee(spec)
     return _GEOMETRY[spec]
@@ -66,7 +68,7 @@ class FlexionModel:
     def run(self, overrides: dict | None = None):
         """The finished :class:`~.passive_flexion.FlexionRun` (raises SimulationFailed)."""
         sc = self.resolved(overrides)
-        knee = describe_knee(sc, geometry=_geometry(sc.geometry))
+        knee = describe_knee(sc, geometry=cached_geometry(sc.geometry))
         if isinstance(sc.experiment, DynamicMri):
             return dynamic_mri.run(knee, sc, progress=lambda _m: None)
         return passive_flexion.run(knee, sc, progress=lambda _m: None)

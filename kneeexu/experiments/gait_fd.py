@@ -140,7 +140,19 @@ def run(model, ik, cfg, *, knee=None, solver=None, progress=print,
             p = m.max_force / g.full_force_error
             return p, p / g.integral_time, p * g.derivative_time
 
-        muscles = add_muscles(mbs, paths, handles, t, ik.muscle_lengths, gains=gains)
+        unknown = sorted(set(g.tone) - {m.name for m in paths})
+        if unknown:
+            raise InputError(f"no driven muscle {', '.join(unknown)} for a tone",
+                             key="experiment.fd.muscles.tone",
+                             expected="some of " + ", ".join(m.name for m in paths))
+        bad = {k: v for k, v in g.tone.items() if not 0.0 <= v <= 1.0}
+        if bad:
+            raise InputError("a muscle's tone is a share of its maximum force",
+                             key="experiment.fd.muscles.tone", expected="0 ≤ share ≤ 1",
+                             got=bad)
+        muscles = add_muscles(mbs, paths, handles, t, ik.muscle_lengths, gains=gains,
+                              tone={m.name: g.tone[m.name] * m.max_force
+                                    for m in paths if m.name in g.tone})
         notes.append(f"{len(muscles)} muscles drive {', '.join(sorted(cfg.muscle_joints))}")
     pids = joint_pids({n: handles[n] for n in names if n not in free},
                       (cfg.joints.p, cfg.joints.i, cfg.joints.d), t,

@@ -65,15 +65,22 @@ def _signed(rng, lo, hi):
     return float(rng.choice((-1.0, 1.0)) * rng.uniform(lo, hi))
 
 
-def draw_in_library(rng: np.random.Generator, count: int) -> list[Case]:
-    """``count`` single in-library effects, kinds cycling through :data:`IN_LIBRARY` in a
-    shuffled order, sizes and signs drawn."""
-    names = list(IN_LIBRARY)
-    cases = []
+def cycled(rng: np.random.Generator, names, count: int):
+    """``count`` names, cycling through ``names`` in a fresh shuffled order each round (a
+    generator: each shuffle draws from ``rng`` only when its round starts, between the
+    caller's own draws)."""
+    names = list(names)
     for i in range(count):
         if i % len(names) == 0:
             rng.shuffle(names)
-        name = names[i % len(names)]
+        yield names[i % len(names)]
+
+
+def draw_in_library(rng: np.random.Generator, count: int) -> list[Case]:
+    """``count`` single in-library effects, kinds cycling through :data:`IN_LIBRARY` in a
+    shuffled order, sizes and signs drawn."""
+    cases = []
+    for name in cycled(rng, IN_LIBRARY, count):
         if name == "contact_stiffness":
             lo, hi = IN_LIBRARY[name]["scale"]
             s = rng.uniform(lo, hi)

@@ -6,8 +6,9 @@ connector whose user law returns the muscle's one force F, so F acts along the p
 segment it crosses (at a via point the two pieces add up to the wrap force). Pieces with both
 ends on one segment only add a constant length.
 
-F = clip(P·(L − L_ref) + I·∫(L − L_ref) dt + D·(L̇ − L̇_ref), 0, F_max): a muscle pulls, never
-pushes, and at most with its maximum isometric force; L_ref(t) is the length the IK recorded.
+F = clip(P·(L − L_ref) + I·∫(L − L_ref) dt + D·(L̇ − L̇_ref), F_tone, F_max): a muscle pulls, never
+pushes (F_tone ≥ 0, its co-contraction tone, 0 unless given), and at most with its maximum
+isometric force; L_ref(t) is the length the IK recorded.
 Newton sees F in each piece as a function of that piece's length and rate (Exudyn
 differentiates the user law); the other pieces' lengths enter from the last converged state,
 the reference at the step's end, and the integral is advanced between steps (explicit Euler),
@@ -49,13 +50,14 @@ class MusclePID:
     # other pieces' length and rate per piece, and the force's constant part at the step's end.
     others: list = field(default_factory=list)
     constant: float = 0.0
+    tone: float = 0.0
 
     def force(self, t: float, length: float, rate: float) -> float:
         """F [N] for a total length [mm] and rate [mm/s] at time t (the clipped PID)."""
         e = length - float(self.reference(t))
         e_dot = rate - float(self.reference(t, 1))
         f = self.p * e + self.i * self.integral + self.d * e_dot
-        return min(max(f, 0.0), self.f_max)
+        return min(max(f, self.tone), self.f_max)
 
     def total(self) -> tuple[float, float]:
         return self.fixed_length + float(self.lengths.sum()), float(self.rates.sum())
@@ -70,20 +72,23 @@ def _piece_law(muscle: MusclePID, k: int):
         # reference at the step's end (plain floats: Newton calls this many times a step).
         length, rate = muscle.others[k]
         f = muscle.p * (length + deltaL) + muscle.d * (rate + deltaL_t) + muscle.constant
-        return min(max(f, 0.0), muscle.f_max)
+        return min(max(f, muscle.tone), muscle.f_max)
 
     return muscle_piece
 
 
-def add_muscles(mbs, paths, handles, time, lengths: dict, *, gains) -> list[MusclePID]:
+def add_muscles(mbs, paths, handles, time, lengths: dict, *, gains,
+                tone: dict | None = None) -> list[MusclePID]:
     """Muscles on ``paths`` (MusclePath s whose segments are all in ``handles``) tracking
-    ``lengths`` (name → (K,) [mm] at ``time`` (K,) [s]); ``gains(path)`` → (P, I, D)."""
+    ``lengths`` (name → (K,) [mm] at ``time`` (K,) [s]); ``gains(path)`` → (P, I, D);
+    ``tone``: name → the least force [N] a muscle pulls with (0 where not given)."""
     time = np.asarray(time, float)
     out = []
     for m in paths:
         p, i, d = (float(g) for g in gains(m))
         mp = MusclePID(m.name, [], 0.0, p, i, d, float(m.max_force),
-                       CubicSpline(time, np.asarray(lengths[m.name], float)), time=float(time[0]))
+                       CubicSpline(time, np.asarray(lengths[m.name], float)), time=float(time[0]),
+                       tone=min(float((tone or {}).get(m.name, 0.0)), float(m.max_force)))
         pieces = []
         for (sa, pa), (sb, pb) in zip(m.points, m.points[1:]):
             if sa == sb:

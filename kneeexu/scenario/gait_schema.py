@@ -152,6 +152,9 @@ class MuscleGains:
     full_force_error: float = field(default=2.0, metadata=_q("mm", positive=True))
     integral_time: float = field(default=30.0, metadata=_q("s", positive=True))
     derivative_time: float = field(default=0.005, metadata=_q("s", nonnegative=True))
+    # Co-contraction the length PID does not make: muscle name -> the least force it pulls
+    # with, as a share of its maximum (the PID's force is raised to it, never lowered).
+    tone: dict[str, float] = field(default_factory=lambda: MappingProxyType({}))
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ Quantities are in internal units (mm, t, s, N, rad) once validated; a scenario m
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import MappingProxyType
 from typing import Literal, Optional
 
@@ -351,6 +352,21 @@ class DynamicMri(FlexionSetup):
     validate_only: bool = False
 
 
+@dataclass(frozen=True)
+class InvivoLoop:
+    """The residual loop at gait level (``scenarios/invivo_loop.py``): the gait forward
+    dynamics of scenario ``fit`` (the implant knee, the implant's measured forces) against its
+    measurement, the effects found applied unchanged to scenario ``held_out`` (another trial of
+    the same subject) and scored there. Both are gait_fd scenario files."""
+
+    fit: Optional[Path] = field(default=None, metadata={"exists": True})
+    held_out: Optional[Path] = field(default=None, metadata={"exists": True})
+    loop: ResidualLoop = field(default_factory=lambda: ResidualLoop(
+        candidates=("co_contraction", "muscle_gains", "stabiliser", "prestrain_cruciates",
+                    "contact_stiffness", "implant_ml_offset", "clock_offset"),
+        channels=("tray_medial", "tray_lateral", "tray_total")))
+
+
 class Experiment(LawChoice):
     """``experiment: {kind: <name>, ...}``."""
 
@@ -361,7 +377,7 @@ class Experiment(LawChoice):
     def registry(cls):
         return {"contact_check": ContactCheck, "passive_flexion": PassiveFlexion,
                 "laxity_calibration": LaxityCalibration, "dynamic_mri": DynamicMri,
-                "gait_ik": GaitIK, "gait_fd": GaitFD,
+                "gait_ik": GaitIK, "gait_fd": GaitFD, "invivo_loop": InvivoLoop,
                 "laxity_envelope": LaxityEnvelope, "patellar_indices": PatellarIndices}
 
 

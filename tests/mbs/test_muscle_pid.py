@@ -38,7 +38,7 @@ def _swing(t):
     return 0.4 * np.sin(2 * np.pi * 0.8 * t) * np.minimum(t / 0.2, 1.0)
 
 
-def _run():
+def _run(tone=None):
     ground = RigidBodySpec("ground", 0.0, fixed=True)
     link = RigidBodySpec("link", MASS, com=(0.0, -ARM, 0.0), inertia=np.eye(3) * 1.0)
     hinge = RevoluteSpec.about_global_axis("hinge", ground, link, (0, 0, 0), (0, 0, 1),
@@ -47,7 +47,7 @@ def _run():
     handles = build(mbs, Parts(bodies=(ground, link), revolutes=(hinge,)), assemble=False)
     t = np.linspace(0.0, 2.0, 401)
     lengths = {p.name: _length(p, _swing(t)) for p in PATHS}
-    muscles = add_muscles(mbs, PATHS, handles, t, lengths, gains=lambda m: GAINS)
+    muscles = add_muscles(mbs, PATHS, handles, t, lengths, gains=lambda m: GAINS, tone=tone)
     mbs.Assemble()
     update_muscles(mbs, muscles, 0.0)
     forces = []
@@ -83,3 +83,29 @@ def test_the_force_acts_along_the_path_on_the_link():
     front = next(m for m in muscles if m.name == "front")
     assert front.fixed_length == pytest.approx(20.0)
     assert len(front.pieces) == 1
+
+
+def test_a_tone_keeps_both_antagonists_pulling_and_the_angle_tracked():
+    # Co-contraction: 100 N of tone on each; where the PID would let one go slack it pulls
+    # with its tone, and the other pulls harder, so the angle is still tracked.
+    data, muscles, forces = _run(tone={"front": 100.0, "back": 100.0})
+    t, q = data["hinge/angle"][:, 0], data["hinge/angle"][:, 1]
+    late = t > 0.3
+    # The tones pull at unequal moment arms: a small steady error (measured 0.53 deg).
+    assert np.degrees(np.abs(q - _swing(t)))[late].max() < 1.0
+    f = np.array([[v[m.name] for m in muscles] for _, v in forces])
+    assert f.min() == pytest.approx(100.0) and f.max() <= F_MAX
+    # Both pull at once wherever one is at its tone (the plain PID would leave it at 0).
+    at_tone = np.isclose(f, 100.0)
+    assert at_tone[:, 0].any() and at_tone[:, 1].any()
+    # By hand: at zero error the force is the tone, far stretched it is the maximum.
+    from scipy.interpolate import CubicSpline
+
+    from kneeexu.mbs.muscle_pid import MusclePID
+
+    ref = CubicSpline([0.0, 1.0], [100.0, 100.0])
+    m = MusclePID("m", [], 0.0, 400.0, 0.0, 0.0, F_MAX, ref, tone=100.0)
+    assert m.force(0.5, 100.0, 0.0) == pytest.approx(100.0)
+    assert m.force(0.5, 100.1, 0.0) == pytest.approx(100.0)     # PID 40 N < tone
+    assert m.force(0.5, 101.0, 0.0) == pytest.approx(400.0)
+    assert m.force(0.5, 110.0, 0.0) == pytest.approx(F_MAX)
