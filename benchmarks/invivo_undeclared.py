@@ -5,8 +5,8 @@ channel, each case its own seed; the floor from nothing-hidden records of the ba
 the loop of scenarios/invivo_loop.yaml (its candidates and rules) must name and size it.
 
 Cases: in-library draws (co-contraction, muscle gains, the implant's medial-lateral offset,
-insert compliance) at seeded sizes; changes outside the candidates (the PCL's reference
-strain, tone on the vasti); nothing hidden. Prints per case: outcome, fitted (truth), sums of
+insert compliance) at seeded sizes; changes outside the candidates (the PCL's stiffness, tone
+on the vasti); nothing hidden. Prints per case: outcome, fitted (truth), sums of
 squares, runs, wall time, verdict ("ok", "WRONG", "indistinguishable from X", "below the
 floor", as benchmarks/undeclared_effects.py); then the loop's wall time on one case with 2
 worker processes against 1, side by side.

@@ -274,8 +274,11 @@ def _declare() -> dict[str, Effect]:
         Effect("stabiliser", "the pelvis stabiliser's stiffness (translation and rotation), "
                "scaled", (Parameter("scale", "1", 0.1, 3.0, 1.0, step=0.1),), _stabiliser,
                level="gait"),
-        Effect("implant_ml_offset", "the implant's contact centre of pressure placed medially "
-               "by δ in the tray frame (total unchanged), comparison only",
+        # The tray measures where the load falls on it: an insert seated δ more laterally on
+        # the tibia than modelled (or aligned otherwise) puts the load δ more medially.
+        Effect("implant_ml_offset", "the contact's centre of pressure placed medially by δ in "
+               "the tray frame against the model's (the implant seated or aligned otherwise), "
+               "total unchanged; comparison only",
                (Parameter("medial", "mm", -6.0, 6.0, 0.0, step=0.5),), lambda s, v: {},
                adjust=_contact_shift),
         Effect("clock_offset", "clock offset between prediction and measurement",

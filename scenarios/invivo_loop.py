@@ -31,7 +31,7 @@ from kneeexu import effects, plots, study
 from kneeexu.attribution import Settings, run_loop
 from kneeexu.attribution.report import write_report
 from kneeexu.errors import InputError
-from kneeexu.experiments.gait_model import GaitModel
+from kneeexu.experiments.gait_model import TRAY_CHANNELS, GaitModel
 from kneeexu.experiments.invivo import ANCHORS, PARTS, compare, stance_span
 from kneeexu.io.implant_loads import read_contact_loads
 from kneeexu.residuals import Series
@@ -42,7 +42,7 @@ HERE = Path(__file__).resolve().parent
 
 def measured_series(loads) -> dict[str, Series]:
     """The implant's axial forces as the loop's measured channels [N]."""
-    return {f"tray_{p}": Series(f"tray_{p}", "N", loads.time, loads.axial(p)) for p in PARTS}
+    return {c: Series(c, "N", loads.time, loads.axial(p)) for c, p in zip(TRAY_CHANNELS, PARTS)}
 
 
 def _scores(pred: dict, loads, weight: float, stance) -> dict:
@@ -84,18 +84,22 @@ def held_out(path: Path, chosen: dict, out: Path, progress) -> dict:
             continue
         progress(f"held out ({Path(path).name}), {label}: one run")
         preds[label], reached[label] = _applied(model, ch)
-    # Before and after are scored over the same span: where both runs went.
+    # Before and after are scored over the same span (where both runs went, a clock offset
+    # included) and the same stance, the blind run's.
+    start = max(p["tray_total"].time[0] for p in preds.values())
     end = min(p["tray_total"].time[-1] for p in preds.values())
-    preds = {k: _until(p, end) for k, p in preds.items()}
-    rows = {k: _scores(p, loads, weight, _stance(p)) for k, p in preds.items()}
+    preds = {k: _within(p, start, end) for k, p in preds.items()}
+    stance = _stance(preds["before"])
+    rows = {k: _scores(p, loads, weight, stance) for k, p in preds.items()}
     if "after" not in rows:
         rows["after"] = rows["before"]
     _write_curves(out, preds, loads, weight)
-    return {"weight": weight, "scores": rows, "reached": reached, "scored_until": end}
+    return {"weight": weight, "scores": rows, "reached": reached, "scored": (start, end)}
 
 
-def _until(pred: dict, end: float) -> dict:
-    return {k: Series(s.name, s.unit, s.time[s.time <= end], s.values[s.time <= end])
+def _within(pred: dict, start: float, end: float) -> dict:
+    keep = {k: (s.time >= start) & (s.time <= end) for k, s in pred.items()}
+    return {k: Series(s.name, s.unit, s.time[keep[k]], s.values[keep[k]])
             for k, s in pred.items()}
 
 
@@ -152,10 +156,17 @@ def main(path: Path = HERE / "invivo_loop.yaml", run: str | None = None,
         raise InputError("the in-vivo loop needs the trial it fits", file=path,
                          key="experiment.fit", expected="a gait_fd scenario file")
     loop = exp.loop
+    unknown = sorted(set(loop.channels) - set(TRAY_CHANNELS))
+    if unknown:
+        raise InputError(f"no channel {', '.join(unknown)} at gait level", file=path,
+                         key="experiment.loop.channels",
+                         expected="some of " + ", ".join(TRAY_CHANNELS))
     model = GaitModel(exp.fit)
-    if model.scenario.experiment.implant_loads is None:
-        raise InputError("the fitted trial has no measured implant loads", file=exp.fit,
-                         key="experiment.implant_loads", expected="the implant's contact loads")
+    for trial in filter(None, (exp.fit, exp.held_out)):
+        if GaitModel(trial).scenario.experiment.implant_loads is None:
+            raise InputError("the trial has no measured implant loads", file=trial,
+                             key="experiment.implant_loads",
+                             expected="the implant's contact loads")
     progress(f"fit ({exp.fit.name}): the IK, run once for every candidate")
     ik = model.prepare_ik(run_dir / "fit" / "ik", progress)
     weight = ik.mass * 9810.0
@@ -163,8 +174,11 @@ def main(path: Path = HERE / "invivo_loop.yaml", run: str | None = None,
     measured = {k: v for k, v in measured_series(loads).items() if k in loop.channels}
     progress(f"fit: residual loop over {', '.join(loop.candidates)}")
     t1 = time.perf_counter()
+    # Only the samples the model predicts: after its settle, to the IK's end.
+    span = (float(ik.result.time[0]) + model.scenario.experiment.fd.settle,
+            float(ik.result.time[-1]))
     result = run_loop(model, measured, Settings.from_scenario(loop), noise=dict(loop.noise),
-                      progress=progress)
+                      window=span, progress=progress)
     write_report(run_dir / "fit", result, title=f"Residual loop on the implant's forces, "
                  f"{exp.fit.name}")
     fit_wall = time.perf_counter() - t1
@@ -184,7 +198,7 @@ def main(path: Path = HERE / "invivo_loop.yaml", run: str | None = None,
         ho = held_out(exp.held_out, result.chosen, run_dir / "held_out", progress)
         summary["held_out"] = {"scenario": str(exp.held_out), "applied": result.chosen,
                                "weight_n": ho["weight"], "reached": ho["reached"],
-                               "scored_until_s": ho["scored_until"],
+                               "scored_s": ho["scored"],
                                "scores": {k: _rows(v) for k, v in ho["scores"].items()}}
     summary["anchors"] = list(ANCHORS)
     summary["wall_s"] = time.perf_counter() - t0
@@ -218,13 +232,14 @@ def _markdown(s: dict) -> str:
         lines += ["", f"## The held-out trial, {Path(h['scenario']).name}", "",
                   f"Applied unchanged: {h['applied'] or 'nothing (nothing was chosen)'}. "
                   "Before: blind (nothing fitted to any measured force). Runs: before "
-                  f"{h['reached']['before']}; after {h['reached']['after']}. Both scored to "
-                  f"{h['scored_until_s']:.3f} s.", ""]
+                  f"{h['reached']['before']}; after {h['reached']['after']}. Both scored over "
+                  f"{h['scored_s'][0]:.3f}–{h['scored_s'][1]:.3f} s, in the blind run's stance.",
+                  ""]
         lines += _table(h["scores"]["before"], h["scores"]["after"], h["weight_n"])
     lines += ["", "Published anchors (blind, other subjects and years):"]
     lines += [f"- {a}" for a in s["anchors"]]
-    lines += ["", "Targets after the loop (issue's): total RMS ≤ 0.25 BW and R² ≥ 0.9 on the "
-              "held-out trial, medial RMS ≤ 0.2 BW."]
+    lines += ["", "Targets after the loop: total RMS ≤ 0.25 BW and R² ≥ 0.9 on the held-out "
+              "trial, medial RMS ≤ 0.2 BW."]
     return "\n".join(lines) + "\n"
 
 

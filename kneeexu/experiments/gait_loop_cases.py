@@ -20,7 +20,7 @@ from .. import effects as fx
 from ..attribution import run_loop
 from ..attribution.fit import rss
 from ..residuals import Series
-from .gait_model import GaitModel
+from .gait_model import TRAY_CHANNELS, GaitModel
 from .loop_cases import Case, cycled
 
 # In-library draws: |value| uniform in the range (scales: below or above 1, a shift either way).
@@ -36,7 +36,6 @@ OUT_OF_LIBRARY = ("pcl_stiffness", "vasti_tone")
 PCL = ("PCL_AL", "PCL_PM")
 VASTI = ("vasmed_r", "vasint_r", "vaslat_r")
 RATE = 91.3   # Hz, the implant's record (JW_ngait_og*_contact_loads.csv)
-CHANNELS = ("tray_medial", "tray_lateral", "tray_total")
 
 
 def draw_in_library(rng: np.random.Generator, count: int) -> list[Case]:
@@ -93,10 +92,10 @@ class GaitLab:
     def record(self, predicted: dict, seed: int) -> dict[str, Series]:
         """The virtual tray: each channel on the implant's clock, plus white noise."""
         rng = np.random.default_rng(seed)
-        t0, t1 = predicted[CHANNELS[0]].time[[0, -1]]
+        t0, t1 = predicted[TRAY_CHANNELS[0]].time[[0, -1]]
         t = np.arange(np.ceil(t0 * RATE), np.floor(t1 * RATE) + 1) / RATE
         out = {}
-        for c in CHANNELS:
+        for c in TRAY_CHANNELS:
             s = predicted[c]
             v = np.interp(t, s.time, s.values) + rng.normal(0.0, self.noise, len(t))
             out[c] = Series(c, "N", t, v)
@@ -120,6 +119,6 @@ class GaitLab:
     def run(self, case: Case, settings, progress=lambda _m: None):
         """(loop result, the truth's sum of squares on the loop's samples)."""
         meas, truth = self.film(case)
-        res = run_loop(self.model, meas, settings, noise={c: self.noise for c in CHANNELS},
+        res = run_loop(self.model, meas, settings, noise={c: self.noise for c in TRAY_CHANNELS},
                        controls=self.controls(), progress=progress)
         return res, rss(res.space.vector(truth))

@@ -5,9 +5,12 @@ over the run after its settle, as :class:`~kneeexu.residuals.Series` [N].
 
 The IK is the base scenario's, run once and kept in a pickle that every worker process reads:
 the motion the forward dynamics tracks is the measurement's, the same for every candidate. So
-an override may change the forward dynamics (``experiment.fd``) and the knee (contacts,
-ligaments, knee), which are built afresh each call; one that would change the IK (the body,
-the trial, the markers) is refused.
+an override may change the forward dynamics (``experiment.fd``, not its settle, which sets the
+span scored) and the knee (contacts, ligaments, knee), which are built afresh each call; one
+that would change the IK itself (the body, the trial, the markers) is refused. The IK ran with
+the base knee, so a changed knee starts from the base knee's pose and tracks muscle lengths
+measured on it: an approximation, small where the change is (a ligament's pre-strain, the
+insert's modulus) against what the muscles do.
 """
 
 from __future__ import annotations
@@ -28,9 +31,10 @@ from ..residuals import Series
 from .flexion_model import cached_geometry
 from .invivo import PARTS, tray_axial
 
+TRAY_CHANNELS = tuple(f"tray_{p}" for p in PARTS)
 # What a call may override: the rest feeds the IK, which is held fixed.
 FREE = {"contacts", "ligaments", "knee", "solver"}
-_IK: dict = {}        # pickle path -> IK study, per process
+_IK: dict = {}        # pickle path -> (scenario key, IK study), per process
 _PREPARED: dict = {}  # (scenario path, base overrides) -> IK study prepared in this process
 _RUNS: dict = {}      # the last calls' outputs, by scenario, IK and overrides
 
@@ -47,9 +51,10 @@ def _check(overrides: dict) -> None:
     for key, value in overrides.items():
         if key in FREE:
             continue
-        if key == "experiment" and set(value) <= {"fd"}:
+        if key == "experiment" and set(value) <= {"fd"} and "settle" not in value.get("fd", {}):
             continue
-        inner = ", ".join(sorted(set(value) - {"fd"})) if key == "experiment" else ""
+        inner = ", ".join(sorted(set(value) - {"fd"}) or ["fd.settle"]) \
+            if key == "experiment" else ""
         raise InputError("an override the gait model cannot take: it would change the IK, "
                          "which is run once for every candidate",
                          key=f"{key}.{inner}" if inner else key,
@@ -93,7 +98,7 @@ class GaitModel:
         from .gait_ik_study import run_ik_study
 
         out_dir = Path(out_dir)
-        key = (self.path, json.dumps(self.base, sort_keys=True, default=str))
+        key = self._key()
         if key in _PREPARED:
             ik = _PREPARED[key]
             progress(f"the IK of {Path(self.path).name} is the one prepared before")
@@ -105,17 +110,27 @@ class GaitModel:
             _PREPARED[key] = ik
         out_dir.mkdir(parents=True, exist_ok=True)
         self.ik_path = str(out_dir / "ik.pickle")
-        Path(self.ik_path).write_bytes(pickle.dumps(ik))
-        _IK[self.ik_path] = ik
+        Path(self.ik_path).write_bytes(pickle.dumps({"scenario": key, "ik": ik}))
+        _IK[self.ik_path] = (key, ik)
         return ik
 
+    def _key(self) -> tuple:
+        return (self.path, json.dumps(self.base, sort_keys=True, default=str))
+
     def ik(self):
+        """The IK study of the pickle, which must be this model's scenario's."""
         if self.ik_path is None:
             raise InputError("the gait model has no IK yet", key="ik_path",
                              expected="GaitModel.prepare_ik first")
         if self.ik_path not in _IK:
-            _IK[self.ik_path] = pickle.loads(Path(self.ik_path).read_bytes())
-        return _IK[self.ik_path]
+            kept = pickle.loads(Path(self.ik_path).read_bytes())
+            _IK[self.ik_path] = (tuple(kept["scenario"]), kept["ik"])
+        key, ik = _IK[self.ik_path]
+        if key != self._key():
+            raise InputError("the IK pickle holds another scenario's IK", file=self.ik_path,
+                             key="ik_path", expected=f"the IK of {self._key()[0]}",
+                             got=key[0])
+        return ik
 
     def run(self, overrides: dict | None = None, keep_failed: bool = False):
         """(the FD result, the knee it ran with); a run that did not complete raises
@@ -152,7 +167,7 @@ class GaitModel:
         after = float(fd.time[0]) + self.scenario.experiment.fd.settle
         t, parts = tray_axial(knee, fd.sensor_data)
         keep = t >= after
-        out = {f"tray_{p}": Series(f"tray_{p}", "N", t[keep], parts[p][keep]) for p in PARTS}
+        out = {c: Series(c, "N", t[keep], parts[p][keep]) for c, p in zip(TRAY_CHANNELS, PARTS)}
         if "r" in fd.feet:
             on = fd.time >= after
             out["foot_r_vertical"] = Series("foot_r_vertical", "N", fd.time[on],

@@ -88,7 +88,8 @@ def add_muscles(mbs, paths, handles, time, lengths: dict, *, gains,
         p, i, d = (float(g) for g in gains(m))
         mp = MusclePID(m.name, [], 0.0, p, i, d, float(m.max_force),
                        CubicSpline(time, np.asarray(lengths[m.name], float)), time=float(time[0]),
-                       tone=min(float((tone or {}).get(m.name, 0.0)), float(m.max_force)))
+                       tone=min(max(float((tone or {}).get(m.name, 0.0)), 0.0),
+                                float(m.max_force)))
         pieces = []
         for (sa, pa), (sb, pb) in zip(m.points, m.points[1:]):
             if sa == sb:

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from kneeexu.attribution import Settings
-from kneeexu.experiments.gait_loop_cases import CHANNELS, RATE, VASTI, GaitLab
+from kneeexu.experiments.gait_loop_cases import RATE, VASTI, GaitLab
+from kneeexu.experiments.gait_model import TRAY_CHANNELS
 from kneeexu.experiments.loop_cases import Case, judge
 from kneeexu.paths import PROJECT_ROOT
 
@@ -22,7 +23,7 @@ def test_the_virtual_tray_records_on_the_implants_clock_with_its_noise(lab):
     base = lab.model({})
     a, b = lab.record(base, 1), lab.record(base, 1)
     t = a["tray_total"].time
-    assert set(a) == set(CHANNELS) and np.allclose(np.diff(t), 1.0 / RATE)
+    assert set(a) == set(TRAY_CHANNELS) and np.allclose(np.diff(t), 1.0 / RATE)
     assert np.array_equal(a["tray_total"].values, b["tray_total"].values)   # seeded
     clean = np.interp(t, base["tray_total"].time, base["tray_total"].values)
     noise = a["tray_total"].values - clean

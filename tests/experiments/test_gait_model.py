@@ -26,3 +26,9 @@ def test_a_walk_without_the_implant_knee_is_refused():
     assert "geometry.knee" in str(err.value) and "gc4_jw" in str(err.value)
     with pytest.raises(InputError, match="no IK yet"):
         GaitModel(SCENARIOS / "gait_normal.yaml").ik()
+
+
+def test_the_settle_which_sets_the_scored_span_is_not_an_override():
+    with pytest.raises(InputError, match="change the IK") as err:
+        _check({"experiment": {"fd": {"settle": 0.2}}})
+    assert "experiment.fd.settle" in str(err.value)
