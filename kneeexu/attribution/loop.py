@@ -73,7 +73,8 @@ class Settings:
 
     @classmethod
     def from_scenario(cls, loop, **changes) -> "Settings":
-        """From a scenario's ``loop`` section (:class:`kneeexu.scenario.loop_schema.ResidualLoop`)."""
+        """From a scenario's ``loop`` section
+        (:class:`kneeexu.scenario.loop_schema.ResidualLoop`)."""
         fields = dict(candidates=tuple(loop.candidates), penalty=loop.penalty,
                       threshold=loop.threshold, significance=loop.significance,
                       agreement=loop.agreement, refine_top=loop.refine_top,
