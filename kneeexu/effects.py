@@ -309,6 +309,20 @@ def get(name: str) -> Effect:
     return EFFECTS[name]
 
 
+def model_part(chosen: Mapping[str, Mapping[str, float]]) -> dict:
+    """The chosen effects that change the model (comparison effects left out)."""
+    return {n: v for n, v in chosen.items() if not get(n).comparison}
+
+
+def adjusted(predicted: Mapping, chosen: Mapping[str, Mapping[str, float]]) -> dict:
+    """The predicted channels as the comparison sees them with every chosen effect (model
+    effects leave them unchanged)."""
+    out = dict(predicted)
+    for n, v in chosen.items():
+        out = get(n).adjusted(out, v)
+    return out
+
+
 def _merge(a: dict, b: dict) -> dict:
     out = dict(a)
     for k, v in b.items():

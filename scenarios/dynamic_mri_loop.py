@@ -57,9 +57,8 @@ def _model(path, overrides, condition, channels, chosen=None) -> FlexionModel:
     base = _merge(overrides or {}, {"experiment": {"condition": condition}})
     model = FlexionModel(path, base, channels=channels)
     if chosen:
-        model = FlexionModel(path, _merge(base, effects.overrides(model.scenario, {
-            n: v for n, v in chosen.items() if not effects.get(n).comparison})),
-            channels=channels)
+        model = FlexionModel(path, _merge(base, effects.overrides(
+            model.scenario, effects.model_part(chosen))), channels=channels)
     return model
 
 
@@ -107,9 +106,7 @@ def transfer(path, overrides, condition, chosen: dict, loop) -> dict:
     (no refit)."""
     channels = tuple(loop.channels)
     model = _model(path, overrides, condition, channels, chosen)
-    predicted = model({})
-    for n, v in chosen.items():
-        predicted = effects.get(n).adjusted(predicted, v)
+    predicted = effects.adjusted(model({}), chosen)
     measured = measured_channels(model, channels)
     out = {}
     for name, (_, m) in compare(predicted, measured).items():

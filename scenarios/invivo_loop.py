@@ -59,12 +59,9 @@ def _applied(model, chosen: dict) -> tuple[dict, str]:
     """The held-out model's channels with ``chosen`` effects (model effects run, comparison
     effects applied to the prediction) and how far the run went: a run that failed is
     scored as far as it went, and says so."""
-    over = effects.overrides(model.scenario, {n: v for n, v in chosen.items()
-                                              if not effects.get(n).comparison})
-    fd, knee = model.run(over, keep_failed=True)
-    pred = model.outputs(fd, knee)
-    for n, v in chosen.items():
-        pred = effects.get(n).adjusted(pred, v)
+    fd, knee = model.run(effects.overrides(model.scenario, effects.model_part(chosen)),
+                         keep_failed=True)
+    pred = effects.adjusted(model.outputs(fd, knee), chosen)
     reached = (f"completed to {fd.time[-1]:.3f} s" if fd.completed else
                f"failed at {fd.time[-1]:.3f} s ({fd.message}); scored to there")
     return pred, reached
@@ -162,9 +159,9 @@ def main(path: Path = HERE / "invivo_loop.yaml", run: str | None = None,
                          key="experiment.loop.channels",
                          expected="some of " + ", ".join(TRAY_CHANNELS))
     model = GaitModel(exp.fit)
-    for trial in filter(None, (exp.fit, exp.held_out)):
-        if GaitModel(trial).scenario.experiment.implant_loads is None:
-            raise InputError("the trial has no measured implant loads", file=trial,
+    for trial in (model, GaitModel(exp.held_out) if exp.held_out is not None else None):
+        if trial is not None and trial.scenario.experiment.implant_loads is None:
+            raise InputError("the trial has no measured implant loads", file=trial.path,
                              key="experiment.implant_loads",
                              expected="the implant's contact loads")
     progress(f"fit ({exp.fit.name}): the IK, run once for every candidate")

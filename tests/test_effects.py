@@ -155,3 +155,15 @@ def test_the_implant_offset_moves_load_between_the_dishes_total_unchanged():
     assert np.allclose(out["tray_lateral"].values, 350.0)
     assert out["tray_total"] is pred["tray_total"]
     assert shift.adjusted(pred, {"medial": 0.0}) == pred
+
+
+def test_model_part_and_adjusted_split_the_chosen_effects():
+    import numpy as np
+
+    from kneeexu.residuals import Series
+
+    chosen = {"contact_stiffness": {"scale": 2.0}, "clock_offset": {"offset": 0.1}}
+    assert effects.model_part(chosen) == {"contact_stiffness": {"scale": 2.0}}
+    t = np.linspace(0.0, 1.0, 3)
+    pred = {"x": Series("x", "mm", t, np.zeros(3))}
+    assert np.allclose(effects.adjusted(pred, chosen)["x"].time, t + 0.1)

@@ -98,15 +98,11 @@ class _Evaluator:
         self.model, self.space, self.runner = model, space, runner
         self.cache: dict[str, dict] = {}
 
-    @staticmethod
-    def _model_part(chosen: dict) -> dict:
-        return {n: v for n, v in chosen.items() if not fx.get(n).comparison}
-
     def _key(self, chosen: dict) -> str:
-        return json.dumps(self._model_part(chosen), sort_keys=True)
+        return json.dumps(fx.model_part(chosen), sort_keys=True)
 
     def overrides(self, chosen: dict) -> dict:
-        return fx.overrides(self.model.scenario, self._model_part(chosen))
+        return fx.overrides(self.model.scenario, fx.model_part(chosen))
 
     def predictions(self, chosen_list: list[dict]) -> list:
         """Predicted channels (comparison effects applied) or an exception, per chosen set."""
@@ -121,10 +117,7 @@ class _Evaluator:
         results = []
         for chosen in chosen_list:
             pred = self.cache[self._key(chosen)]
-            if not isinstance(pred, Exception):
-                for n, v in chosen.items():
-                    pred = fx.get(n).adjusted(pred, v)
-            results.append(pred)
+            results.append(pred if isinstance(pred, Exception) else fx.adjusted(pred, chosen))
         return results
 
     def residuals(self, chosen_list: list[dict]) -> list:

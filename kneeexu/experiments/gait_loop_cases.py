@@ -109,11 +109,9 @@ class GaitLab:
 
     def film(self, case: Case) -> tuple[dict, dict]:
         """(the tray's record, the truth's own prediction) of a case."""
-        model_fx = {n: v for n, v in case.effects.items() if not fx.get(n).comparison}
-        overrides = fx._merge(fx.overrides(self.model.scenario, model_fx), case.overrides)
-        truth = self.model(overrides)
-        for n, v in case.effects.items():
-            truth = fx.get(n).adjusted(truth, v)
+        overrides = fx._merge(fx.overrides(self.model.scenario, fx.model_part(case.effects)),
+                              case.overrides)
+        truth = fx.adjusted(self.model(overrides), case.effects)
         return self.record(truth, case.lab_seed), truth
 
     def run(self, case: Case, settings, progress=lambda _m: None):

@@ -162,7 +162,7 @@ class Lab:
 
     def film(self, case: Case) -> tuple[dict, dict]:
         """(measured channels, the truth's own prediction) of a case."""
-        model_fx = {n: v for n, v in case.effects.items() if not fx.get(n).comparison}
+        model_fx = fx.model_part(case.effects)
         clock = case.effects.get("clock_offset", {}).get("offset", 0.0)
         overrides = fx._merge(fx.overrides(self.model.scenario, model_fx), case.overrides)
         run = self.model.run(overrides)
