@@ -28,7 +28,7 @@ from ..mbs.contact_batch import BatchedPair
 from ..mbs.contact_loads import commit_contacts
 from ..mbs.follower import add_follower_forces, update_follower_forces
 from ..mbs.joint_pid import joint_pids, update_joint_pids
-from ..mbs.muscle_pid import add_muscles, muscle_forces, update_muscles
+from ..mbs.muscle_pid import add_muscles, attach_muscle_laws, muscle_forces, update_muscles
 from ..mbs.solver import (ProgressTicks, scenario_retries, scenario_tolerances,
                           solve_keeping)
 from ..mbs.stabiliser import add_stabiliser, follow_stabiliser, stabiliser_loads
@@ -163,6 +163,7 @@ def run(model, ik, cfg, *, knee=None, solver=None, progress=print,
                           rotational_stiffness=st.rotational_stiffness,
                           rotational_damping=st.rotational_damping)
     assemble_system(mbs, handles)
+    attach_muscle_laws(mbs, muscles)
     span = float(t[-1])
     clock = ProgressTicks("FD", 0.0, span, clock0, progress)
 

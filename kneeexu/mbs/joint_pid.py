@@ -18,10 +18,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from .handles import JointHandle
 from .joints import joint_angle
+from .references import Table
 
 
 @dataclass
@@ -39,7 +39,7 @@ class JointPID:
     k: float
     q0: float
     c: float
-    reference: CubicSpline
+    reference: object   # (t, nu=0) -> the angle [rad] or its nu-th derivative (a spline)
     integral: float = 0.0
     time: float = 0.0
 
@@ -62,15 +62,15 @@ def joint_pids(joints: dict[str, JointHandle], gains, time, angles: dict) -> lis
     N·mm/rad, N·mm/(rad·s), N·mm·s/rad."""
     p, i, d = (float(g) for g in gains)
     time = np.asarray(time, float)
-    out = []
-    for name, h in joints.items():
-        if name not in angles:
-            raise KeyError(f"no recorded angle for joint '{name}'")
-        out.append(JointPID(name, h, p, i, d, float(h.spec.stiffness), float(h.spec.offset),
-                            float(h.spec.damping),
-                            CubicSpline(time, np.asarray(angles[name], float)),
-                            time=float(time[0])))
-    return out
+    missing = [name for name in joints if name not in angles]
+    if missing:
+        raise KeyError(f"no recorded angle for joint '{missing[0]}'")
+    if not joints:
+        return []
+    references = Table(time, [angles[name] for name in joints]).columns()
+    return [JointPID(name, h, p, i, d, float(h.spec.stiffness), float(h.spec.offset),
+                     float(h.spec.damping), reference, time=float(time[0]))
+            for (name, h), reference in zip(joints.items(), references)]
 
 
 def update_joint_pids(mbs, pids: list[JointPID], t_end: float) -> None:

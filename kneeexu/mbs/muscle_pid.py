@@ -13,6 +13,12 @@ Newton sees F in each piece as a function of that piece's length and rate (Exudy
 differentiates the user law); the other pieces' lengths enter from the last converged state,
 the reference at the step's end, and the integral is advanced between steps (explicit Euler),
 as for the joint PID (:mod:`.joint_pid`).
+
+The piece law is a Python function until :func:`attach_muscle_laws` replaces it, after
+``Assemble()``, by the same law recorded with ``exudyn.symbolic`` and evaluated in C++: Newton
+calls it thousands of times a step (numerical Jacobians), and a Python call each time was most
+of a walk's model cost. Its one changing value, the force's offset at zero piece length, is a
+symbolic variable set once a step.
 """
 
 from __future__ import annotations
@@ -22,9 +28,12 @@ from dataclasses import dataclass, field
 import exudyn as exu
 import numpy as np
 from exudyn import itemInterface as eii
-from scipy.interpolate import CubicSpline
+from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+from .references import Table
 
 OVT = exu.OutputVariableType
+esym = exu.symbolic
 
 
 @dataclass
@@ -41,16 +50,18 @@ class MusclePID:
     i: float
     d: float
     f_max: float
-    reference: CubicSpline
+    reference: object   # (t, nu=0) -> the length [mm] or its nu-th derivative (a spline)
     integral: float = 0.0
     time: float = 0.0
     lengths: np.ndarray = field(default_factory=lambda: np.zeros(0))
     rates: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    # Set once a step (update_muscles) for the piece laws Newton calls many times a step: the
-    # other pieces' length and rate per piece, and the force's constant part at the step's end.
-    others: list = field(default_factory=list)
-    constant: float = 0.0
+    # Set once a step (update_muscles) for the piece laws Newton calls many times a step: per
+    # piece, F before the clip at zero piece length and rate (the other pieces' converged
+    # length and rate, the integral, the reference at the step's end).
+    offsets: list = field(default_factory=list)
     tone: float = 0.0
+    # The symbolic laws and their offset variables, once attached (kept alive here).
+    symbolic: list = field(default_factory=list)
 
     def force(self, t: float, length: float, rate: float) -> float:
         """F [N] for a total length [mm] and rate [mm/s] at time t (the clipped PID)."""
@@ -68,13 +79,34 @@ class MusclePID:
 
 def _piece_law(muscle: MusclePID, k: int):
     def muscle_piece(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, force):
-        # This piece's current length and rate with the others' last converged ones, the
-        # reference at the step's end (plain floats: Newton calls this many times a step).
-        length, rate = muscle.others[k]
-        f = muscle.p * (length + deltaL) + muscle.d * (rate + deltaL_t) + muscle.constant
+        f = muscle.p * deltaL + muscle.d * deltaL_t + muscle.offsets[k]
         return min(max(f, muscle.tone), muscle.f_max)
 
     return muscle_piece
+
+
+def _symbolic_piece_law(muscle: MusclePID, offset):
+    """The law of :func:`_piece_law`, recorded; ``offset`` is its symbolic variable."""
+    p, d, tone, f_max = muscle.p, muscle.d, muscle.tone, muscle.f_max
+
+    def muscle_piece(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, force):
+        f = p * deltaL + d * deltaL_t + offset
+        return esym.min(esym.max(f, esym.Real(tone)), esym.Real(f_max))
+
+    return muscle_piece
+
+
+def attach_muscle_laws(mbs, muscles: list[MusclePID]) -> None:
+    """Replace every piece's Python law by its compiled twin; call after ``mbs.Assemble()``
+    and before the first :func:`update_muscles` of a run."""
+    for m in muscles:
+        m.symbolic = []
+        for k, obj in enumerate(m.pieces):
+            offset = esym.Real(f"{m.name}:{k}", float(m.offsets[k]) if m.offsets else 0.0)
+            fn = CreateSymbolicUserFunction(mbs, _symbolic_piece_law(m, offset),
+                                            "springForceUserFunction", obj)
+            mbs.SetObjectParameter(obj, "springForceUserFunction", fn)
+            m.symbolic.append((fn, offset))
 
 
 def add_muscles(mbs, paths, handles, time, lengths: dict, *, gains,
@@ -82,12 +114,15 @@ def add_muscles(mbs, paths, handles, time, lengths: dict, *, gains,
     """Muscles on ``paths`` (MusclePath s whose segments are all in ``handles``) tracking
     ``lengths`` (name → (K,) [mm] at ``time`` (K,) [s]); ``gains(path)`` → (P, I, D);
     ``tone``: name → the least force [N] a muscle pulls with (0 where not given)."""
-    time = np.asarray(time, float)
+    time, paths = np.asarray(time, float), list(paths)
     out = []
-    for m in paths:
+    if not paths:
+        return out
+    references = Table(time, [lengths[m.name] for m in paths]).columns()
+    for m, reference in zip(paths, references):
         p, i, d = (float(g) for g in gains(m))
         mp = MusclePID(m.name, [], 0.0, p, i, d, float(m.max_force),
-                       CubicSpline(time, np.asarray(lengths[m.name], float)), time=float(time[0]),
+                       reference, time=float(time[0]),
                        tone=min(max(float((tone or {}).get(m.name, 0.0)), 0.0),
                                 float(m.max_force)))
         pieces = []
@@ -101,7 +136,7 @@ def add_muscles(mbs, paths, handles, time, lengths: dict, *, gains,
                                                       localPosition=[float(x) for x in pb]))
             pieces.append((ma, mb))
         mp.lengths, mp.rates = np.zeros(len(pieces)), np.zeros(len(pieces))
-        mp.others = [(0.0, 0.0)] * len(pieces)   # until the first update_muscles
+        mp.offsets = [0.0] * len(pieces)   # until the first update_muscles
         for k, (ma, mb) in enumerate(pieces):
             mp.pieces.append(mbs.AddObject(eii.ObjectConnectorSpringDamper(
                 name=f"muscle:{m.name}:{k}", markerNumbers=[ma, mb], referenceLength=0.0,
@@ -121,10 +156,13 @@ def update_muscles(mbs, muscles: list[MusclePID], t_end: float) -> None:
         if t_end > m.time:
             m.integral += (length - float(m.reference(m.time))) * (t_end - m.time)
             m.time = t_end
-        m.others = [(float(length - m.lengths[k]), float(rate - m.rates[k]))
-                    for k in range(len(m.pieces))]
-        m.constant = (m.i * m.integral - m.p * float(m.reference(t_end))
-                      - m.d * float(m.reference(t_end, 1)))
+        constant = (m.i * m.integral - m.p * float(m.reference(t_end))
+                    - m.d * float(m.reference(t_end, 1)))
+        m.offsets = [m.p * float(length - m.lengths[k]) + m.d * float(rate - m.rates[k])
+                     + constant for k in range(len(m.pieces))]
+        for (_, offset), value in zip(m.symbolic, m.offsets):
+            offset.SetValue(value)
+
 
 def _length_and_rate(mbs, obj) -> tuple[float, float]:
     """L [mm] and dL/dt [mm/s] of a spring connector (relative velocity along it)."""

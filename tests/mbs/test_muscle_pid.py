@@ -7,7 +7,8 @@ import pytest
 
 from kneeexu.body.muscles import MusclePath
 from kneeexu.mbs import build, run_dynamic, solver_settings
-from kneeexu.mbs.muscle_pid import add_muscles, muscle_forces, update_muscles
+from kneeexu.mbs.muscle_pid import (add_muscles, attach_muscle_laws, muscle_forces,
+                                    update_muscles)
 from kneeexu.parts import Parts, RevoluteSpec, RigidBodySpec
 
 MASS, ARM = 1e-3, 300.0
@@ -38,7 +39,7 @@ def _swing(t):
     return 0.4 * np.sin(2 * np.pi * 0.8 * t) * np.minimum(t / 0.2, 1.0)
 
 
-def _run(tone=None):
+def _run(tone=None, compiled=True):
     ground = RigidBodySpec("ground", 0.0, fixed=True)
     link = RigidBodySpec("link", MASS, com=(0.0, -ARM, 0.0), inertia=np.eye(3) * 1.0)
     hinge = RevoluteSpec.about_global_axis("hinge", ground, link, (0, 0, 0), (0, 0, 1),
@@ -49,6 +50,8 @@ def _run(tone=None):
     lengths = {p.name: _length(p, _swing(t)) for p in PATHS}
     muscles = add_muscles(mbs, PATHS, handles, t, lengths, gains=lambda m: GAINS, tone=tone)
     mbs.Assemble()
+    if compiled:
+        attach_muscle_laws(mbs, muscles)
     update_muscles(mbs, muscles, 0.0)
     forces = []
 
@@ -59,11 +62,11 @@ def _run(tone=None):
 
     mbs.SetPreStepUserFunction(pre_step)
     data = run_dynamic(mbs, solver_settings(2.0, 1e-3), handles, max_halvings=0).sensor_data
-    return data, muscles, forces
+    return data, muscles, forces, mbs
 
 
 def test_antagonists_track_the_angle_and_never_push():
-    data, muscles, forces = _run()
+    data, muscles, forces, _ = _run()
     t, q = data["hinge/angle"][:, 0], data["hinge/angle"][:, 1]
     late = t > 0.3
     err = np.degrees(np.abs(q - _swing(t)))[late]
@@ -76,8 +79,32 @@ def test_antagonists_track_the_angle_and_never_push():
     assert not np.any((f[:, 0] >= F_MAX) & (f[:, 1] >= F_MAX))
 
 
+def test_the_compiled_law_is_the_python_law():
+    # The symbolic twin replaces the Python law for speed only: the same swing, with a tone so
+    # that both clips are met, to round-off.
+    tone = {"front": 100.0, "back": 100.0}
+    compiled, muscles, f_c, mbs = _run(tone=tone)
+    python, _, f_p, _ = _run(tone=tone, compiled=False)
+    q_c, q_p = compiled["hinge/angle"][:, 1], python["hinge/angle"][:, 1]
+    assert np.abs(q_c - q_p).max() < 1e-9 * max(np.abs(q_p).max(), 1.0)
+    fc = np.array([[v[k] for k in ("front", "back")] for _, v in f_c])
+    fp = np.array([[v[k] for k in ("front", "back")] for _, v in f_p])
+    assert fc.min() == pytest.approx(100.0) and fc.max() > 200.0   # clipped and not
+    assert np.abs(fc - fp).max() < 1e-6
+    # Both clips by hand: F = P·ΔL + D·ΔL̇ + offset, between the tone and F_max.
+    back = next(m for m in muscles if m.name == "back")
+    fn, offset = back.symbolic[0]
+    offset.SetValue(-1000.0)
+    args = (mbs, 0.0, int(back.pieces[0]))
+    p, d = GAINS[0], GAINS[2]
+    assert fn.Evaluate(*args, 2.0, 0.0, 0.0, 0.0, 0.0) == pytest.approx(100.0)   # 600 - 1000
+    assert fn.Evaluate(*args, 2.0, 100.0, 0.0, 0.0, 0.0) == pytest.approx(p * 2.0 + d * 100.0
+                                                                         - 1000.0)
+    assert fn.Evaluate(*args, 6.0, 0.0, 0.0, 0.0, 0.0) == pytest.approx(F_MAX)   # 1400 N
+
+
 def test_the_force_acts_along_the_path_on_the_link():
-    data, muscles, forces = _run()
+    data, muscles, forces, _ = _run()
     # Just after the start the link hangs at rest: the muscles hold it against nothing, and
     # the front muscle's via piece (both ends on the ground) is a constant 20 mm.
     front = next(m for m in muscles if m.name == "front")
@@ -88,7 +115,7 @@ def test_the_force_acts_along_the_path_on_the_link():
 def test_a_tone_keeps_both_antagonists_pulling_and_the_angle_tracked():
     # Co-contraction: 100 N of tone on each; where the PID would let one go slack it pulls
     # with its tone, and the other pulls harder, so the angle is still tracked.
-    data, muscles, forces = _run(tone={"front": 100.0, "back": 100.0})
+    data, muscles, forces, _ = _run(tone={"front": 100.0, "back": 100.0})
     t, q = data["hinge/angle"][:, 0], data["hinge/angle"][:, 1]
     late = t > 0.3
     # The tones pull at unequal moment arms: a small steady error (measured 0.53 deg).
