@@ -4,7 +4,9 @@ Rows (the same normative walk filmed once per body, its IK run once, not timed; 
 forward dynamics, h = 1 ms, medians of --repeats runs):
   hinge, torques        gait_normal.yaml with every joint PID-driven (the baseline);
   hinge, muscles        gait_normal.yaml: the right leg driven by its 44 muscles (the source's);
-  anatomical, muscles   gait_normal_anatomical.yaml: the default knee inside the body.
+  anatomical, muscles   gait_normal_anatomical.yaml: the default knee inside the body;
+  anatomical, Python muscle laws (--python-laws): the same with the muscles' piece law left in
+                        Python instead of compiled (exudyn.symbolic), to show what that buys.
 The ratios against the baseline split the cost by ablation: muscles = row 2 / row 1, the knee
 = row 3 / row 2. Each row's steps are also split by phase (``gait_fd.solver_split``): the
 contact callbacks (knee and floor, batched), the rest of the model's right-hand side and
@@ -13,7 +15,7 @@ controllers' pre-step updates) and the rest of the wall time. The issue's target
 cycle (about 1.1 s) with the anatomical knee in <= 10 s wall (the source's Adams run:
 16-73 min).
 
-Run: ``python benchmarks/gait_fd.py [--cycles 0.3] [--repeats 1]``.
+Run: ``python benchmarks/gait_fd.py [--cycles 0.3] [--repeats 1] [--python-laws]``.
 """
 
 from __future__ import annotations
@@ -42,9 +44,9 @@ def _ik(yaml: str, cycles: float, tmp: Path, fd=None):
 PHASES = ("contacts", "other model", "linear solver", "python hooks", "rest")
 
 
-def _fd(sc, ik):
+def _fd(sc, ik, compiled=True):
     res = gait_fd.run(ik.model, ik.result, sc.experiment.fd, knee=ik.knee, solver=sc.solver,
-                      progress=lambda s: None, timers=True)
+                      progress=lambda s: None, timers=True, compiled_muscles=compiled)
     span = float(res.time[-1] - res.time[0])
     split = dict(res.timers)
     split["rest"] = max(res.wall - sum(v for k, v in split.items() if k != "total"), 0.0)
@@ -56,6 +58,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cycles", type=float, default=0.3)
     ap.add_argument("--repeats", type=int, default=1)
+    ap.add_argument("--python-laws", action="store_true",
+                    help="add the anatomical row with the muscles' Python piece law")
     args = ap.parse_args(argv)
     rows = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -65,31 +69,38 @@ def main(argv=None) -> int:
             "hinge, muscles": _ik("gait_normal.yaml", args.cycles, Path(tmp) / "h"),
             "anatomical, muscles": _ik("gait_normal_anatomical.yaml", args.cycles,
                                        Path(tmp) / "a")}
-        for label, (sc, ik) in setups.items():
-            runs = [_fd(sc, ik) for _ in range(args.repeats)]
+        jobs = [(label, sc, ik, True) for label, (sc, ik) in setups.items()]
+        if args.python_laws:
+            jobs.append(("anatomical, Python laws", *setups["anatomical, muscles"], False))
+        for label, sc, ik, compiled in jobs:
+            runs = [_fd(sc, ik, compiled) for _ in range(args.repeats)]
             rows[label] = {k: statistics.median(r[k] for r in runs)
                            for k in ("wall", "span", "steps", "newton", *PHASES)}
             rows[label]["ok"] = all(r["ok"] for r in runs)
     base = rows["hinge, torques"]["wall"] / rows["hinge, torques"]["span"]
     print(f"gait forward dynamics, normative walk, {args.cycles:g} cycles, h = 1 ms, median of "
           f"{args.repeats}")
-    print(f"{'row':20s} {'s/sim-s':>8s} {'s/cycle':>8s} {'ms/step':>8s} {'Newton/step':>11s} "
+    print(f"{'row':23s} {'s/sim-s':>8s} {'s/cycle':>8s} {'ms/step':>8s} {'Newton/step':>11s} "
           f"{'steps':>6s} {'vs baseline':>11s}")
     for label, r in rows.items():
         per = r["wall"] / r["span"]
-        print(f"{label:20s} {per:8.2f} {1.1 * per:8.1f} {1e3 * r['wall'] / max(r['steps'], 1):8.2f}"
+        print(f"{label:23s} {per:8.2f} {1.1 * per:8.1f} {1e3 * r['wall'] / max(r['steps'], 1):8.2f}"
               f" {r['newton'] / max(r['steps'], 1):11.2f} {r['steps']:6.0f} {per / base:11.2f}"
               + ("" if r["ok"] else "  (FAILED)"))
     print("\nms per step by phase (Exudyn's solver timers; the contact callbacks timed by the "
           "batch itself: knee and floor):")
-    print(f"{'row':20s} " + " ".join(f"{k:>13s}" for k in PHASES))
+    print(f"{'row':23s} " + " ".join(f"{k:>13s}" for k in PHASES))
     for label, r in rows.items():
         steps = max(r["steps"], 1)
-        print(f"{label:20s} " + " ".join(f"{1e3 * r[k] / steps:13.2f}" for k in PHASES))
+        print(f"{label:23s} " + " ".join(f"{1e3 * r[k] / steps:13.2f}" for k in PHASES))
     a, h = rows["anatomical, muscles"], rows["hinge, muscles"]
     print(f"knee's cost (anatomical / hinge, both muscle-driven): "
           f"{(a['wall'] / a['span']) / (h['wall'] / h['span']):.2f}x; target: one cycle with the "
           f"anatomical knee in <= 10 s wall")
+    if "anatomical, Python laws" in rows:
+        p = rows["anatomical, Python laws"]
+        print(f"compiled muscle laws: {(p['wall'] / p['span']) / (a['wall'] / a['span']):.2f}x "
+              f"faster than the Python laws on the anatomical row")
     return 0
 
 

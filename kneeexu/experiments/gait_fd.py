@@ -81,13 +81,14 @@ def start_state(ik, bodies) -> tuple[dict, dict]:
 
 
 def run(model, ik, cfg, *, knee=None, solver=None, progress=print,
-        timers: bool = False) -> FDResult:
+        timers: bool = False, compiled_muscles: bool = True) -> FDResult:
     """Forward dynamics of ``model`` tracking the IK result ``ik`` under ``cfg`` (the
     scenario's ``experiment.fd``); ``knee``: the right knee's model when the body has the
     anatomical knee (attached as in the IK, its quadriceps tone on), ``solver``: the
     scenario's solver section; ``timers``: let Exudyn time its solver phases and keep them with
-    the batched contacts' own time (:func:`solver_split`). A failed run returns what it
-    computed (completed False)."""
+    the batched contacts' own time (:func:`solver_split`); ``compiled_muscles`` False keeps the
+    muscles' Python piece law (the same law, slower: the benchmark's reference). A failed run
+    returns what it computed (completed False)."""
     knees = [j for j in model.joints if j.kind == "knee"]
     by_muscles = cfg.right_leg == "muscles"
     if knees and not by_muscles:
@@ -163,7 +164,8 @@ def run(model, ik, cfg, *, knee=None, solver=None, progress=print,
                           rotational_stiffness=st.rotational_stiffness,
                           rotational_damping=st.rotational_damping)
     assemble_system(mbs, handles)
-    attach_muscle_laws(mbs, muscles)
+    if compiled_muscles:
+        attach_muscle_laws(mbs, muscles)
     span = float(t[-1])
     clock = ProgressTicks("FD", 0.0, span, clock0, progress)
 
