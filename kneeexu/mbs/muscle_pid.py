@@ -102,7 +102,7 @@ def attach_muscle_laws(mbs, muscles: list[MusclePID]) -> None:
     for m in muscles:
         m.symbolic = []
         for k, obj in enumerate(m.pieces):
-            offset = esym.Real(f"{m.name}:{k}", float(m.offsets[k]) if m.offsets else 0.0)
+            offset = esym.Real(f"{m.name}:{k}", float(m.offsets[k]))
             fn = CreateSymbolicUserFunction(mbs, _symbolic_piece_law(m, offset),
                                             "springForceUserFunction", obj)
             mbs.SetObjectParameter(obj, "springForceUserFunction", fn)

@@ -80,8 +80,9 @@ def test_antagonists_track_the_angle_and_never_push():
 
 
 def test_the_compiled_law_is_the_python_law():
-    # The symbolic twin replaces the Python law for speed only: the same swing, with a tone so
-    # that both clips are met, to round-off.
+    # The symbolic twin replaces the Python law for speed only: the same swing to round-off,
+    # with a tone so that the lower clip is met (the swing never reaches F_max: that clip is
+    # checked by hand below).
     tone = {"front": 100.0, "back": 100.0}
     compiled, muscles, f_c, mbs = _run(tone=tone)
     python, _, f_p, _ = _run(tone=tone, compiled=False)
