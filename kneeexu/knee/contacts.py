@@ -71,7 +71,7 @@ class KneeContacts:
 
 
 class _Fields:
-    """SDFs by surface role, built (or loaded from the disk cache) once."""
+    """SDFs by surface role, built (or loaded from the disk cache) once per geometry."""
 
     def __init__(self, geometry: KneeGeometry, spacing: float, margin: float):
         self.geometry, self.spacing, self.margin = geometry, spacing, margin
@@ -79,8 +79,10 @@ class _Fields:
 
     def __call__(self, role: str):
         if role not in self._sdf:
-            self._sdf[role] = build_sdf(self.geometry.contact_surface(role), spacing=self.spacing,
-                                        margin=self.margin)
+            self._sdf[role] = self.geometry.derived(
+                ("sdf", role, self.spacing, self.margin),
+                lambda: build_sdf(self.geometry.contact_surface(role), spacing=self.spacing,
+                                  margin=self.margin))
         return self._sdf[role]
 
 
@@ -202,10 +204,13 @@ def _meniscus_pairs(scenario, geometry, fields, out: KneeContacts, wedges: dict)
                                   "a hertz law otherwise")
     for side, bodies in wedges.items():
         against = (("femur", "femur_cartilage", +1.0), ("tibia", SPLIT[side], -1.0))
+        angle = scenario.knee.menisci[side].wedge_angle
         for body in bodies:
             names = []
             for target, role, sign in against:
-                pts, nrm, area = facing_points(body.wedge.mesh, sign * body.wedge.axial)
+                pts, nrm, area = geometry.derived(
+                    ("meniscus_facing", body.name, angle, target),
+                    lambda: facing_points(body.wedge.mesh, sign * body.wedge.axial))
                 if len(pts) == 0:
                     continue
                 name = f"{body.name}_{target}"

@@ -56,7 +56,8 @@ def _kg(mass_t: float) -> str:
 
 def _bone_body(geometry: KneeGeometry, body: str) -> tuple[RigidBodySpec, str]:
     surface = geometry.surface(f"{body}_bone")
-    mp = mass_properties(surface.mesh, DENSITY_BONE, name=f"{geometry.source} {body} bone")
+    mp = geometry.derived(("mass", surface.role), lambda: mass_properties(
+        surface.mesh, DENSITY_BONE, name=f"{geometry.source} {body} bone"))
     pose = geometry.reference_poses[body]
     spec = RigidBodySpec(name=body, mass=mp.mass, com=mp.com, inertia=mp.inertia,
                          position=pose.translation, rotation=pose.rotation)
@@ -71,7 +72,8 @@ def _bone_body(geometry: KneeGeometry, body: str) -> tuple[RigidBodySpec, str]:
 def _femur(geometry: KneeGeometry) -> tuple[RigidBodySpec, str]:
     # Fixed to ground: its mass never enters; report the bone's where the knee has one.
     if "femur_bone" in geometry.surfaces:
-        mp = mass_properties(geometry.surface("femur_bone").mesh, DENSITY_BONE, name="femur bone")
+        mp = geometry.derived(("mass", "femur_bone"), lambda: mass_properties(
+            geometry.surface("femur_bone").mesh, DENSITY_BONE, name="femur bone"))
         return (RigidBodySpec(name="femur", mass=mp.mass, com=mp.com, inertia=mp.inertia,
                               fixed=True),
                 f"femur: fixed (frame = global); {_kg(mp.mass)} of distal femur bone, unused")
@@ -178,7 +180,8 @@ def describe_knee(scenario, geometry: KneeGeometry | None = None) -> KneeModel:
         for spec, joint in joint_bushings(wb, meniscus):
             bushings.append(spec)
             joints[spec.name] = joint
-        whole = mass_properties(geometry.surface(f"meniscus_{side}").mesh, DENSITY_MENISCUS)
+        whole = geometry.derived(("mass", f"meniscus_{side}"), lambda: mass_properties(
+            geometry.surface(f"meniscus_{side}").mesh, DENSITY_MENISCUS))
         kind = "explicit matrix" if meniscus.matrix is not None else "derived from tissue moduli"
         notes.append(f"meniscus {side}: {len(wb)} wedges of {math.degrees(meniscus.wedge_angle):g}°, "
                      f"{_kg(sum(w.spec.mass for w in wb))} (whole meniscus {_kg(whole.mass)}), "

@@ -66,6 +66,16 @@ class KneeGeometry:
     flexion_axis: tuple = ((0.0, 0.0, 0.0), (0.0, 0.0, -1.0))
     notes: tuple[str, ...] = ()
     landmarks: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    # What is derived from the meshes alone, by key (see derived); not copied by replace().
+    _derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def derived(self, key, build):
+        """``build()``, computed once per geometry and ``key``: a knee is described again for
+        every run of a loop or sweep, and its articular sheets and meniscus wedges cost
+        three times the simulation of a short flexion. Callers treat the result as read-only."""
+        if key not in self._derived:
+            self._derived[key] = build()
+        return self._derived[key]
 
     def flexed_pose(self, body: str, angle: float) -> Pose:
         """``body``'s reference pose with the knee flexed by ``angle`` [rad] as a rigid rotation
@@ -93,9 +103,11 @@ class KneeGeometry:
 
         s = self.surface(role)
         bone = f"{s.body}_bone"
-        if role == bone or bone not in self.surfaces or not topology(s.mesh).is_closed:
+        if role == bone or bone not in self.surfaces:
             return s.mesh
-        return articular_surface(s.mesh, self.surfaces[bone].mesh, source=s.origin)
+        return self.derived(("contact_surface", role), lambda: (
+            articular_surface(s.mesh, self.surfaces[bone].mesh, source=s.origin)
+            if topology(s.mesh).is_closed else s.mesh))
 
     def in_femur_frame(self, role: str) -> trimesh.Trimesh:
         """The surface placed at the reference pose, in the femur frame."""

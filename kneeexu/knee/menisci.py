@@ -146,7 +146,8 @@ def wedge_bodies(geometry: KneeGeometry, side: str, wedge_angle: float) -> list[
     body = f"meniscus_{side}"
     surface = geometry.surface(body)
     pose = geometry.reference_poses[surface.body]
-    wedges = section_meniscus(surface.mesh, wedge_deg=math.degrees(wedge_angle), name=body)
+    wedges = geometry.derived(("meniscus_wedges", side, wedge_angle), lambda: section_meniscus(
+        surface.mesh, wedge_deg=math.degrees(wedge_angle), name=body))
     out = []
     for w in wedges:
         frame = wedge_frame(w.radial, w.axial)

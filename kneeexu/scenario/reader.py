@@ -9,6 +9,7 @@ is validated into frozen dataclasses (:mod:`.schema`, by the rules in :mod:`.val
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 from typing import Any
 
@@ -22,9 +23,22 @@ _DELETE = object()
 
 
 # --------------------------------------------------------------------------- reading + extends
+# Parsed files by (path, modification time, size): a loop or sweep loads its scenario again
+# for every run, and parsing took a sixth of a short knee run.
+_PARSED: dict = {}
+
+
 def _read_yaml(path: Path) -> dict:
     if not path.is_file():
         raise InputError("scenario file not found", file=path, expected="an existing YAML file")
+    stat = path.stat()
+    key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+    if key not in _PARSED:
+        _PARSED[key] = _parse_yaml(path)
+    return copy.deepcopy(_PARSED[key])
+
+
+def _parse_yaml(path: Path) -> dict:
     try:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as exc:
