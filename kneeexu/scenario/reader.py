@@ -23,24 +23,26 @@ _DELETE = object()
 
 
 # --------------------------------------------------------------------------- reading + extends
-# Parsed files by (path, modification time, size): a loop or sweep loads its scenario again
-# for every run, and parsing took a sixth of a short knee run.
+# Parsed files by path and text: a loop or sweep loads its scenario again for every run, and
+# parsing took a sixth of a short knee run; reading the text is cheap, and no edit is missed.
 _PARSED: dict = {}
 
 
 def _read_yaml(path: Path) -> dict:
     if not path.is_file():
         raise InputError("scenario file not found", file=path, expected="an existing YAML file")
-    stat = path.stat()
-    key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+    text = path.read_text()
+    key = (str(path.resolve()), text)
     if key not in _PARSED:
-        _PARSED[key] = _parse_yaml(path)
+        if len(_PARSED) > 256:
+            _PARSED.clear()
+        _PARSED[key] = _parse_yaml(path, text)
     return copy.deepcopy(_PARSED[key])
 
 
-def _parse_yaml(path: Path) -> dict:
+def _parse_yaml(path: Path, text: str) -> dict:
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""

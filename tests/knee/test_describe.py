@@ -1,5 +1,6 @@
 """The knee description on both knees: bodies, bundles, meniscus joints, contacts, quadriceps."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -491,3 +492,25 @@ def test_extra_strands_add_the_left_out_capsule_and_corners(lenhart_geometry):
         describe_knee(scenario.load(SCENARIO, overrides={
             "ligaments": {"extra_strands": {"stiffness_scale": 1.0, "families": ["ITB"]}}}))
     assert e.value.key == "ligaments.extra_strands.families"
+
+
+def test_a_knee_described_again_reuses_what_its_meshes_give(default_geometry, default_model):
+    # The module's model was described on this geometry already: describing it again takes
+    # the articular sheets, wedges and fields from the geometry and gives the same knee.
+    again = describe_knee(scenario.load(SCENARIO), default_geometry)
+    sheet = default_geometry.contact_surface("femur_cartilage")
+    assert default_geometry.contact_surface("femur_cartilage") is sheet
+    assert len(sheet.faces) < len(default_geometry.surface("femur_cartilage").mesh.faces)
+    for a, b in zip(default_model.parts.bodies, again.parts.bodies, strict=True):
+        assert a.name == b.name and a.mass == b.mass
+        np.testing.assert_array_equal(a.position, b.position)
+    assert default_model.contacts.keys() == again.contacts.keys()
+    for name, c in default_model.contacts.items():
+        np.testing.assert_array_equal(c.points, again.contacts[name].points)
+        np.testing.assert_array_equal(c.areas, again.contacts[name].areas)
+    # Another wedge angle is other wedges; a copy of the geometry derives its own.
+    coarse = describe_knee(scenario.load(SCENARIO, overrides={"knee": {"menisci": {
+        "medial": {"wedge_angle": "20 deg"}}}}), default_geometry)
+    n = sum(b.name.startswith("meniscus_medial_w") for b in coarse.parts.bodies)
+    assert n < sum(b.name.startswith("meniscus_medial_w") for b in default_model.parts.bodies)
+    assert dataclasses.replace(default_geometry)._derived == {}

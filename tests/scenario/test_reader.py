@@ -1,6 +1,7 @@
 """Scenario files: extends, validation, unit conversion and one clear message per bad input."""
 
 import math
+import os
 import textwrap
 
 import pytest
@@ -189,3 +190,16 @@ def test_switching_a_law_replaces_the_block_instead_of_merging(tmp_path):
         """)
     law = scenario.load(v).contacts["tf"].law
     assert type(law).__name__ == "ElasticFoundationParams" and law.youngs_modulus == 5.0
+
+
+def test_a_file_changed_between_loads_is_read_again(tmp_path):
+    # Parsed files are kept for the next load: an edit must never be missed, not even one of
+    # the same size with the file's clock set back.
+    p = write(tmp_path, "base.yaml", BASE)
+    assert scenario.load(p).geometry.sdf_spacing == 0.5
+    p.write_text(p.read_text().replace("sdf_spacing: 0.5 mm", "sdf_spacing: 0.75 mm"))
+    assert scenario.load(p).geometry.sdf_spacing == 0.75
+    stat = p.stat()
+    p.write_text(p.read_text().replace("0.75 mm", "0.25 mm"))
+    os.utime(p, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    assert scenario.load(p).geometry.sdf_spacing == 0.25
