@@ -4,9 +4,9 @@
 processes can run it); each call loads the scenario with the extra overrides, describes the
 knee, runs :func:`.passive_flexion.run` (or, for a dynamic-MRI scenario,
 :func:`.dynamic_mri.run`) and returns the Grood–Suntay channels as
-:class:`~kneeexu.residuals.Series` (internal units: mm, rad). Knee geometry is cached per
-process by the scenario's geometry section: an effect that changes ligaments or contact laws
-does not reload meshes and distance fields.
+:class:`~kneeexu.residuals.Series` (internal units: mm, rad). Knee geometry is loaded once per
+process (:func:`kneeexu.knee.geometry.load_knee`): an effect that changes ligaments or contact
+laws does not reload meshes or rederive articular sheets, wedges and distance fields.
 """
 
 from __future__ import annotations
@@ -17,24 +17,12 @@ from pathlib import Path
 from .. import scenario as scenario_io
 from ..effects import _merge
 from ..knee import describe_knee
-from ..knee.geometry import load_knee
 from ..residuals import Series
 from ..scenario.schema import DynamicMri
 from . import dynamic_mri, flexion_outputs, passive_flexion
 
 TIBIA_CHANNELS = ("tibia_flexion", "tibia_adduction", "tibia_internal_rotation",
                   "tibia_lateral", "tibia_anterior", "tibia_proximal")
-_GEOMETRY: dict = {}
-
-
-def cached_geometry(spec):
-    """The knee geometry of a scenario's geometry section, loaded once per process (the
-    loop's models call describe_knee once per run)."""
-    if spec not in _GEOMETRY:
-        _GEOMETRY[spec] = load_knee(spec)
-    return _GEOMETRY[spec]
-
-
 def _unit(channel_unit: str) -> str:
     return "rad" if channel_unit == "deg" else channel_unit
 
@@ -68,7 +56,7 @@ class FlexionModel:
     def run(self, overrides: dict | None = None):
         """The finished :class:`~.passive_flexion.FlexionRun` (raises SimulationFailed)."""
         sc = self.resolved(overrides)
-        knee = describe_knee(sc, geometry=cached_geometry(sc.geometry))
+        knee = describe_knee(sc)
         if isinstance(sc.experiment, DynamicMri):
             return dynamic_mri.run(knee, sc, progress=lambda _m: None)
         return passive_flexion.run(knee, sc, progress=lambda _m: None)

@@ -28,7 +28,6 @@ from ..errors import InputError
 from ..knee import describe_knee
 from ..mbs import SimulationFailed
 from ..residuals import Series
-from .flexion_model import cached_geometry
 from .invivo import PARTS, tray_axial
 
 TRAY_CHANNELS = tuple(f"tray_{p}" for p in PARTS)
@@ -141,7 +140,7 @@ class GaitModel:
         _check(overrides)
         sc = scenario_io.load(self.path, overrides=_merge(self.base, overrides))
         ik = self.ik()
-        knee = describe_knee(sc, geometry=cached_geometry(sc.geometry))
+        knee = describe_knee(sc)
         fd = gait_fd.run(ik.model, ik.result, sc.experiment.fd, knee=knee, solver=sc.solver,
                          progress=lambda _m: None)
         if not fd.completed and not keep_failed:

@@ -21,7 +21,7 @@ from scipy.sparse.csgraph import connected_components
 
 from ..errors import GeometryError
 from ..io.mesh import load_mesh
-from ..paths import jam_knee_dir
+from ..paths import jam_knee_dir, shared_data_dir
 
 BODIES = ("femur", "tibia", "patella", "meniscus_medial", "meniscus_lateral")
 ROLES = ("femur_cartilage", "tibia_cartilage", "tibia_cartilage_medial", "tibia_cartilage_lateral",
@@ -147,8 +147,21 @@ def split_medial_lateral(mesh: trimesh.Trimesh, *, source: str) -> tuple[trimesh
     return (a, b) if a.triangles_center[:, 2].mean() < b.triangles_center[:, 2].mean() else (b, a)
 
 
+# Loaded knees by geometry section and data folder (see load_knee).
+_LOADED: dict = {}
+
+
 def load_knee(spec) -> KneeGeometry:
-    """The knee a scenario's ``geometry`` section names."""
+    """The knee a scenario's ``geometry`` section names, loaded once per process and data
+    folder: a loop, sweep or study describes the knee again for every run, and a loaded
+    geometry keeps what it derives (:meth:`KneeGeometry.derived`)."""
+    key = (spec, str(shared_data_dir()))
+    if key not in _LOADED:
+        _LOADED[key] = _load_knee(spec)
+    return _LOADED[key]
+
+
+def _load_knee(spec) -> KneeGeometry:
     if spec.knee == "lenhart2015":
         return lenhart2015(femoral_cartilage_thickness=spec.femoral_cartilage_thickness)
     if spec.knee == "default":
