@@ -143,7 +143,9 @@ def _scenario_pairs(scenario, geometry, fields, out: KneeContacts, bodies: dict)
                 # Articular side only: a penetrating point of the far side or the rim walls would
                 # switch its force off and on as its normal turned past the kernel's facing test.
                 pts, nrm, area, _ = vertex_points(geometry.contact_surface(role))
-                keep = _selected_points(name, spec, geometry, role, pts)
+                keep = geometry.derived(
+                    ("selected_points", role, spec.sdf_surface, spec.points_off,
+                     spec.points_within), lambda: _selected_points(name, spec, geometry, role, pts))
                 if keep is not None:
                     pts, nrm, area = pts[keep], nrm[keep], area[keep]
                     out.notes.append(f"{cname}: {len(pts)} of {len(keep)} points of {role} "
