@@ -14,6 +14,7 @@ from ..body import normative_grf
 from ..io.grf import resampled
 from ..io.mot import Table, write_mot
 from ..results import Channel, write_table
+from . import grf_phases
 from .gait_knee_loads import gait_phase, write_knee_loads
 from .invivo import stance_span, write_invivo
 from .gait_outputs import (SAGITTAL, against_plates, angle_table, contact_events,
@@ -98,6 +99,16 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
                 rms, r2 = against_plates(t[analysed], f[analysed, i], plates.force[s][analysed, i])
                 figures[key] = (rms / weight, r2)
             groups[key] = series
+    phase_rows, toe_lines = [], []
+    if plates is not None:
+        # Per stance phase, toe-off apart: where the source's force was worst.
+        pl = {s: plates.force[s][analysed] for s in fd.feet if s in plates.force}
+        ours = {s: fd.feet[s][analysed] for s in pl}
+        phase_rows = grf_phases.phase_scores(t[analysed], ours, pl, weight)
+        toe_lines = grf_phases.toe_off_lines(t[analysed], ours, pl)
+        if phase_rows:
+            paths["grf_phases"] = grf_phases.write_phase_table(run_dir / "grf_phases.csv",
+                                                               phase_rows)
     paths["grf_png"] = plots.panels(run_dir / "ground_reaction.png", groups | residuals,
                                     xlabel="time [s]", ylabel="force [BW]", columns=3,
                                     title="predicted ground reaction force per foot"
@@ -161,6 +172,7 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
     if figures:
         lines += ["", "| foot, component | RMS FD − plates [BW] | R² |", "|---|---|---|"]
         lines += [f"| {k} | {a:.3f} | {b:.2f} |" for k, (a, b) in figures.items()]
+        lines += grf_phases.summary_lines(phase_rows) + ([""] if toe_lines else []) + toe_lines
     lines += ["", "| coordinate | RMS FD − IK [deg] | max [deg] |", "|---|---|---|"]
     lines += [f"| {k} | {a:.2f} | {b:.2f} |" for k, (a, b) in track.items()
               if any(k == p.format(s=s) for p in SAGITTAL for s in "rl")]
@@ -172,4 +184,5 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
         lines += ["", "## Failure", "", fd.message]
     (run_dir / "summary.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     paths["summary"] = run_dir / "summary.md"
-    return {"paths": paths, "tracking": track, "grf": figures, "knee": knee_figures}
+    return {"paths": paths, "tracking": track, "grf": figures, "grf_phases": phase_rows,
+            "knee": knee_figures}
