@@ -26,6 +26,7 @@ solver:
 experiment:
   kind: gait_ik
   trial: shared:gc4_jw/jw_ngait_og1.c3d
+  grf: shared:gc4_jw/jw_ngait_og1.c3d   # his plates, each given to the foot over it
   static_window: [1.93 s, 1.97 s]
   left_window: [2.46 s, 2.50 s]   # his left single support, the right foot in swing
   subject_mass: 65.7 kg

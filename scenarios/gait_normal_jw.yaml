@@ -10,6 +10,7 @@ description: JW's og1 on the anthropometric body with his implant knee, IK then 
 experiment:
   kind: gait_fd
   trial: shared:gc4_jw/jw_ngait_og1.c3d
+  grf: shared:gc4_jw/jw_ngait_og1.c3d   # his plates, each given to the foot over it
   static_window: [1.93 s, 1.97 s]
   left_window: [2.46 s, 2.50 s]
   subject_mass: 65.7 kg

@@ -7,6 +7,7 @@ name: gait_normal_jw_og3
 description: JW's og3 on the anthropometric body with his implant knee, IK then forward dynamics.
 experiment:
   trial: shared:gc4_jw/jw_ngait_og3.c3d
+  grf: shared:gc4_jw/jw_ngait_og3.c3d   # his plates, each given to the foot over it
   static_window: [2.31 s, 2.35 s]
   left_window: [2.88 s, 2.92 s]
   implant_loads: shared:gc4_jw/JW_ngait_og3_contact_loads.csv

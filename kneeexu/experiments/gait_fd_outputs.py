@@ -99,13 +99,15 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
                 rms, r2 = against_plates(t[analysed], f[analysed, i], plates.force[s][analysed, i])
                 figures[key] = (rms / weight, r2)
             groups[key] = series
-    phase_rows, toe_lines = [], []
+    phase_rows, toe_lines, toe_off = [], [], {}
     if plates is not None:
         # Per stance phase, toe-off apart: where the source's force was worst.
         pl = {s: plates.force[s][analysed] for s in fd.feet if s in plates.force}
         ours = {s: fd.feet[s][analysed] for s in pl}
         phase_rows = grf_phases.phase_scores(t[analysed], ours, pl, weight)
         toe_lines = grf_phases.toe_off_lines(t[analysed], ours, pl)
+        for st in grf_phases.stances(t[analysed], ours, pl):
+            toe_off.setdefault(st.foot, st.predicted_off - st.off)  # the first stance's [s]
         if phase_rows:
             paths["grf_phases"] = grf_phases.write_phase_table(run_dir / "grf_phases.csv",
                                                                phase_rows)
@@ -185,4 +187,4 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
     (run_dir / "summary.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     paths["summary"] = run_dir / "summary.md"
     return {"paths": paths, "tracking": track, "grf": figures, "grf_phases": phase_rows,
-            "knee": knee_figures}
+            "toe_off": toe_off, "knee": knee_figures}

@@ -14,7 +14,8 @@ import numpy as np
 from ..body import describe_body, model_markers
 from ..body.scale import scale_to_static
 from ..errors import InputError
-from ..io.grf import foot_loads
+from ..io.c3d import read_c3d_plates
+from ..io.grf import foot_loads, plate_foot_loads
 from ..io.mot import read_mot
 from ..knee import describe_knee
 from ..scenario.gait_schema import GaitIK
@@ -67,7 +68,8 @@ def run_ik_study(sc, path: Path, out_dir: Path, progress=print) -> IKStudy:
         raise InputError("registered markers are placed by a static pose", file=path,
                          key="experiment.marker_map.register",
                          expected="experiment.static or experiment.static_window")
-    if (cfg.lab_up, cfg.lab_forward) != ("y", "x") and cfg.grf is not None:
+    if ((cfg.lab_up, cfg.lab_forward) != ("y", "x") and cfg.grf is not None
+            and Path(cfg.grf).suffix.lower() != ".c3d"):
         raise InputError("the plates of a .mot are read in OpenSim's axes; turning only the "
                          "markers would set them apart", file=path, key="experiment.grf",
                          expected="lab_up y and lab_forward x with a plates file")
@@ -110,7 +112,11 @@ def run_ik_study(sc, path: Path, out_dir: Path, progress=print) -> IKStudy:
                          scenario=sc, progress=progress)
     reference = read_mot(cfg.reference) if cfg.reference is not None else None
     measured = None
-    if cfg.grf is not None:
+    if cfg.grf is not None and Path(cfg.grf).suffix.lower() == ".c3d":
+        measured = _c3d_plates(cfg, sc.body, pairing, data)
+        progress("plates: " + "; ".join(f"foot {s} on {', '.join(p) or 'none'}"
+                                        for s, p in measured.plates.items()))
+    elif cfg.grf is not None:
         if cfg.external_loads is None:
             raise InputError("experiment.grf needs the ExternalLoads file assigning its plates",
                              file=path, key="experiment.external_loads")
@@ -126,6 +132,25 @@ def run_ik_study(sc, path: Path, out_dir: Path, progress=print) -> IKStudy:
     for name, (rms, mx) in out["compare"].items():
         progress(f"  {name:18s} RMS {rms:5.2f} deg, max {mx:5.2f} deg vs {against}")
     return IKStudy(model, knee, result, truth, measured, mass, out["compare"])
+
+
+def _c3d_plates(cfg, body, pairing, data):
+    """The C3D's plates per foot, each loaded span given to the foot whose markers (those on
+    its rear-foot and toe segments) lie nearest its centre of pressure."""
+    feet = {}
+    for side in ("r", "l"):
+        segments = {f"rear_foot_{side}", f"toes_{side}",
+                    body.osim_feet.rear_foot.format(side=side),
+                    body.osim_feet.toes.format(side=side)}
+        cols = [data.names.index(c) for m, c in zip(pairing.model, pairing.columns)
+                if m.segment in segments]
+        if not cols:
+            raise InputError(f"no marker on the {side} foot to assign the plates by",
+                             file=cfg.grf, key="experiment.grf",
+                             expected="trial markers driving each foot's segments")
+        feet[side] = (data.time, data.positions[:, cols, :])
+    return plate_foot_loads(read_c3d_plates(cfg.grf),
+                            gait_markers.lab_rotation(cfg.lab_up, cfg.lab_forward), feet)
 
 
 def _static_fit(cfg, model, localizers, progress):

@@ -1,8 +1,8 @@
 """The predicted ground reaction force scored per phase of each foot's stance, toe-off apart.
 
 The source's force was good except at toe-off; a whole-trial RMS hides where the error is. Each
-stance the plates record whole (heel strike and toe-off inside the record, 20 N) is cut into
-Perry's four stance phases:
+stance the plates record whole (heel strike and toe-off inside the record, 20 N, at least
+0.1 s) is cut into Perry's four stance phases:
 - loading response: heel strike to the other foot's toe-off;
 - mid stance: to the body over the forefoot (half the single support);
 - terminal stance: to the other foot's heel strike;
@@ -29,6 +29,9 @@ PHASES = ("loading response", "mid stance", "terminal stance", "pre-swing")
 # Perry's phase ends as fractions of the stance (10, 30 and 50 % of the cycle, stance 60 %).
 PERRY = (10.0 / 60.0, 30.0 / 60.0, 50.0 / 60.0)
 COMPONENTS = {"vertical": 1, "anterior": 0, "lateral": 2}
+# Shorter spans above the threshold are a plate's noise at 20 N, not a stance (JW's plates
+# cross it for one sample after a foot leaves).
+MIN_STANCE = 0.1  # s
 
 
 @dataclass(frozen=True)
@@ -59,6 +62,8 @@ def stances(time, ours: dict, plates: dict) -> list[Stance]:
                 continue
             off = later[0]
             d = off - on
+            if d < MIN_STANCE:
+                continue
             bounds, source = [on + f * d for f in PERRY] + [off], "Perry's timing"
             if other:
                 ov = np.nan_to_num(plates[other[0]][:, 1])

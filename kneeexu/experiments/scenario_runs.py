@@ -159,6 +159,15 @@ def gait_fd(sc, path: Path, run_dir: Path, progress=print) -> list[Figure]:
     figures += [Figure(f"fd_ik_rms_{k}", rms, "deg") for k, (rms, _) in out["tracking"].items()]
     figures += [Figure(f"grf_rms_{k.replace(' ', '_')}", rms, "BW")
                 for k, (rms, _) in out["grf"].items()]
+    # Each foot's first whole stance on the plates, per phase; its toe-off against theirs.
+    seen = set()
+    for r in out["grf_phases"]:
+        key = (r["foot"], r["phase"], r["component"])
+        if key not in seen:
+            seen.add(key)
+            figures.append(Figure(f"grf_rms_{r['foot']}_{r['phase'].replace(' ', '_')}_"
+                                  f"{r['component']}", float(r["rms"]), "BW"))
+    figures += [Figure(f"toe_off_error_{s}", float(dt), "s") for s, dt in out["toe_off"].items()]
     figures += [Figure(k, float(x), unit) for k, (x, unit) in out["knee"].items()]
     return figures
 

@@ -1,5 +1,6 @@
 """Measured ground reaction forces per foot: a force-plate .mot (OpenSim's layout) and the
-ExternalLoads .xml that assigns each plate to a foot body.
+ExternalLoads .xml that assigns each plate to a foot body, or a C3D's plates, which no file
+assigns, given to the foot over them (:func:`plate_foot_loads`).
 
 Internal units: N, mm (plate centres of pressure come in metres), s. A foot's force is the sum
 of its plates'; its centre of pressure is the force-weighted mean of theirs, NaN while it
@@ -9,6 +10,7 @@ carries less than ``threshold`` (no contact). :func:`resampled` puts them on ano
 
 from __future__ import annotations
 
+import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -109,3 +111,54 @@ def resampled(loads: FootLoads, time) -> FootLoads:
                                 for k in range(a.shape[1])])
     return FootLoads(time, {s: on(f) for s, f in loads.force.items()},
                      {s: on(c) for s, c in loads.cop.items()}, loads.plates)
+
+
+def plate_foot_loads(plates, rotation, feet: dict, threshold: float = 20.0) -> FootLoads:
+    """Per-foot loads from a C3D's plates (:func:`kneeexu.io.c3d.read_c3d_plates`), which no
+    file assigns to the feet: each span a plate is loaded (|force| > ``threshold`` [N]) goes to
+    the foot whose markers lie nearest its centre of pressure then, horizontally. ``rotation``:
+    lab → model axes (forces and points turned with the markers); ``feet``: {"r"/"l": (time
+    (K,) [s], positions (K, M, 3) [mm], model axes)}, NaN where a marker is unseen."""
+    rotation = np.asarray(rotation, float)
+    time = plates[0].time
+    n = len(time)
+    force = {s: np.zeros((n, 3)) for s in feet}
+    moment = {s: np.zeros((n, 3)) for s in feet}
+    names: dict[str, list[str]] = {s: [] for s in feet}
+    centre = {}
+    for s, (t, pos) in feet.items():
+        mean = _quiet_nanmean(pos, axis=1)                   # (K, 3); NaN: no marker seen
+        centre[s] = np.column_stack([np.interp(time, t, mean[:, k], left=np.nan,
+                                               right=np.nan) for k in range(3)])
+    for p in plates:
+        f = p.force @ rotation.T
+        at = p.cop @ rotation.T
+        loaded = np.linalg.norm(f, axis=1) > threshold
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], loaded.astype(int), [0]])))
+        for a, b in zip(edges[::2], edges[1::2]):
+            gap = {s: _quiet_nanmean(np.hypot(*(at[a:b] - c[a:b])[:, [0, 2]].T))
+                   for s, c in centre.items()}
+            gap = {s: g for s, g in gap.items() if np.isfinite(g)}
+            if not gap:
+                raise InputError(f"plate {p.name} is loaded at {time[a]:.3f}–{time[b - 1]:.3f} s "
+                                 "while no foot marker is seen", key="experiment.grf",
+                                 expected="foot markers seen while a plate is loaded")
+            side = min(gap, key=gap.get)
+            force[side][a:b] += f[a:b]
+            moment[side][a:b] += f[a:b, 1:2] * at[a:b]
+            if p.name not in names[side]:
+                names[side].append(p.name)
+    cop = {}
+    for side, f in force.items():
+        on = f[:, 1] > threshold
+        c = np.full((n, 3), np.nan)
+        c[on] = moment[side][on] / f[on, 1:2]
+        cop[side] = c
+    return FootLoads(time, force, cop, names)
+
+
+def _quiet_nanmean(a, axis=None):
+    """np.nanmean, NaN without a warning where nothing is seen (an unseen foot is expected)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmean(a, axis=axis)

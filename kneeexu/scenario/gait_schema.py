@@ -80,7 +80,9 @@ class GaitIK:
     # coordinate name (subject01: OpenSim's own result).
     reference: Optional[Path] = field(default=None, metadata={"exists": True})
     # The trial's force plates (.mot) and the ExternalLoads file assigning them to the feet:
-    # the measured force per foot, written beside the predicted one on the IK's clock.
+    # the measured force per foot, written beside the predicted one on the IK's clock. A C3D
+    # (the trial itself) needs no ExternalLoads: each loaded span of a plate goes to the foot
+    # whose markers lie nearest its centre of pressure (kneeexu.io.grf.plate_foot_loads).
     grf: Optional[Path] = field(default=None, metadata={"exists": True})
     external_loads: Optional[Path] = field(default=None, metadata={"exists": True})
     # An instrumented implant's measured tibial contact loads (a *_contact_loads.csv,

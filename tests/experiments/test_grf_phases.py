@@ -60,6 +60,8 @@ def test_without_the_other_foot_on_a_plate_perrys_timing_cuts_the_stance():
 def test_a_stance_cut_by_the_record_is_not_scored_and_a_foot_that_never_lifts_is_said():
     plates = {"r": _foot((1.9, 2.1))}            # toe-off after the record ends
     assert gp.stances(T, plates, plates) == []
+    plates = {"r": _foot((0.5, 0.501))}          # one sample above 20 N: noise, no stance
+    assert gp.stances(T, plates, plates) == []
     plates = {"r": _foot((0.2, 0.8))}
     ours = {"r": _foot((0.1, 2.1))}
     assert gp.toe_off_lines(T, ours, plates) == [

@@ -2,7 +2,9 @@ import numpy as np
 import pytest
 
 from kneeexu.errors import InputError
-from kneeexu.io.grf import foot_loads, read_external_loads, resampled
+from kneeexu.experiments.gait_markers import lab_rotation
+from kneeexu.io.c3d import ForcePlate
+from kneeexu.io.grf import foot_loads, plate_foot_loads, read_external_loads, resampled
 
 
 @pytest.mark.shared_data
@@ -39,3 +41,37 @@ def test_a_plate_on_another_body_is_named(tmp_path):
                    "1\t0\t1\t0\t0\t0\t0\n")
     with pytest.raises(InputError, match="hand_r"):
         foot_loads(mot, p)
+
+
+def _plate(name, time, span, point, fz=700.0):
+    on = (time >= span[0]) & (time < span[1])
+    force = np.zeros((len(time), 3))
+    force[on] = (10.0, 20.0, fz)          # lab: z up
+    cop = np.full((len(time), 3), np.nan)
+    cop[on] = point
+    return ForcePlate(name, np.zeros((4, 3)), np.zeros(3), time, force, np.zeros_like(force),
+                      cop, np.zeros(len(time)))
+
+
+def test_c3d_plates_go_to_the_foot_over_them_in_the_models_axes():
+    t = np.arange(0.0, 1.0, 0.001)
+    # Lab z up, walking along -x (JW's lab).
+    r = lab_rotation("z", "-x")
+    plates = [_plate("FP1", t, (0.1, 0.5), (1000.0, 200.0, 0.0)),
+              _plate("FP2", t, (0.4, 0.9), (300.0, -50.0, 0.0))]
+    # Right foot markers stay over FP1, left over FP2 (model axes), seen every frame.
+    right = np.tile((np.array([1000.0, 200.0, 30.0]) @ r.T), (len(t), 2, 1))
+    left = np.tile((np.array([300.0, -50.0, 30.0]) @ r.T), (len(t), 2, 1))
+    loads = plate_foot_loads(plates, r, {"r": (t, right), "l": (t, left)})
+    assert loads.plates == {"r": ["FP1"], "l": ["FP2"]}
+    on_r = (t >= 0.1) & (t < 0.5)
+    np.testing.assert_allclose(loads.force["r"][on_r], np.tile(r @ (10.0, 20.0, 700.0),
+                                                               (on_r.sum(), 1)))
+    assert loads.force["r"][on_r, 1] == pytest.approx(700.0)   # lab up is model y
+    assert np.all(loads.force["r"][~on_r] == 0.0)
+    np.testing.assert_allclose(loads.cop["l"][(t >= 0.4) & (t < 0.9)][0],
+                               r @ (300.0, -50.0, 0.0))
+    # A plate loaded while no foot marker is seen cannot be assigned: said, with when.
+    blind = np.full_like(right, np.nan)
+    with pytest.raises(InputError, match="FP1 is loaded at 0.100"):
+        plate_foot_loads(plates[:1], r, {"r": (t, blind), "l": (t, blind)})
