@@ -11,8 +11,8 @@ stance the plates record whole (heel strike and toe-off inside the record, 20 N,
 The other foot's toe-off and heel strike come from its own plates where they record them inside
 this stance; otherwise from Perry's timing as fractions of the stance (loading response to
 10 %, mid stance to 30 %, terminal stance to 50 % of a cycle whose stance ends at 60 %: Perry &
-Burnfield 2010, Gait Analysis, 2nd ed., ch. 1), and the table says which. Toe-off on its own: the time
-of the predicted foot's last "off" event against the plates' toe-off.
+Burnfield 2010, Gait Analysis, 2nd ed., ch. 1), and the table says which. Toe-off on its
+own: the time of the predicted foot's "off" event nearest the plates' toe-off.
 """
 
 from __future__ import annotations
