@@ -68,6 +68,11 @@ def write(result) -> dict:
         cells = [f"{o.figures[n][0]:.4g}" if n in o.figures and _number(o.figures[n][0])
                  is not None else "–" for n in shown]
         lines.append(f"| {p.name} | {o.status} | {o.wall:.1f} | " + " | ".join(cells) + " |")
+    missing = [n for n in sweep.outputs if n not in units]
+    if missing:
+        # Named in the sweep file, reported by no point (a typo, or a figure these runs lack).
+        lines += ["", "Outputs no point reported: " + ", ".join(missing)
+                  + " (every figure the points reported is in summary.csv)"]
     failed = [(n, o) for n, o in result.outcomes.items() if o.status != "ok"]
     if failed:
         lines += ["", "## Failed points (their failure.txt and partial data are kept)", ""]

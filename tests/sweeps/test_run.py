@@ -92,3 +92,15 @@ def test_results_of_other_code_are_moved_aside_and_listed_not_reused(sweep, tmp_
     name, other, dest = res.superseded[0]
     assert code["source"] in other and dest.parent.name == "superseded" and dest.is_dir()
     assert "Results from other code" in (res.folder / "summary.md").read_text()
+
+
+def test_an_output_no_point_reports_is_named_not_dropped(tmp_path, monkeypatch):
+    monkeypatch.setitem(scenario_runs.RUNS, "PassiveFlexion", _stand_in)
+    f = tmp_path / "sweep_y.yaml"
+    f.write_text(f"sweep: {{name: sweep_y, base: {BASE}, "
+                 "grid: {ligaments.extra_strands.stiffness_scale: [0, 1]}, "
+                 "outputs: [scale_twice, scale_thrice]}\n")
+    res = _run(load(f), tmp_path)
+    md = (res.folder / "summary.md").read_text()
+    assert "| scale_twice [1] |" in md
+    assert "Outputs no point reported: scale_thrice" in md
