@@ -93,13 +93,19 @@ def foot_loads(grf_path, loads_path, threshold: float = 20.0) -> FootLoads:
         force[side] += f
         moment[side] += f[:, 1:2] * at       # vertical-force-weighted centre of pressure
         names[side].append(p.name)
+    return FootLoads(table.time, force, _centres(force, moment, threshold), names)
+
+
+def _centres(force: dict, moment: dict, threshold: float) -> dict:
+    """Each foot's centre of pressure [mm] from its vertical-force-weighted sum of its plates'
+    points; NaN while it carries no more than ``threshold`` [N]."""
     cop = {}
     for side, f in force.items():
         loaded = f[:, 1] > threshold
-        c = np.full((n, 3), np.nan)
+        c = np.full(f.shape, np.nan)
         c[loaded] = moment[side][loaded] / f[loaded, 1:2]
         cop[side] = c
-    return FootLoads(table.time, force, cop, names)
+    return cop
 
 
 def resampled(loads: FootLoads, time) -> FootLoads:
@@ -148,13 +154,7 @@ def plate_foot_loads(plates, rotation, feet: dict, threshold: float = 20.0) -> F
             moment[side][a:b] += f[a:b, 1:2] * at[a:b]
             if p.name not in names[side]:
                 names[side].append(p.name)
-    cop = {}
-    for side, f in force.items():
-        on = f[:, 1] > threshold
-        c = np.full((n, 3), np.nan)
-        c[on] = moment[side][on] / f[on, 1:2]
-        cop[side] = c
-    return FootLoads(time, force, cop, names)
+    return FootLoads(time, force, _centres(force, moment, threshold), names)
 
 
 def _quiet_nanmean(a, axis=None):
