@@ -17,7 +17,7 @@ sweep:
     - {name: toe_div3, set: {body.toe.stiffness: 100 N*mm/deg}}
     - {name: skin_x3, set: {body.skin.stiffness: 300 N/mm}}
     - {name: muscle_gains_x4, set: {experiment.fd.muscles.full_force_error: 0.5 mm}}
-  outputs: [completed, toe_off_error_r, toe_off_error_l, grf_rms_r_pre-swing_vertical,
-            grf_rms_r_pre-swing_anterior, grf_rms_l_pre-swing_vertical,
-            grf_rms_l_pre-swing_anterior, grf_rms_r_vertical, grf_rms_r_anterior,
+  # The right foot's: the run (1.5-2.9 s) holds no whole left stance on the plates.
+  outputs: [completed, toe_off_error_r, grf_rms_r_pre-swing_vertical,
+            grf_rms_r_pre-swing_anterior, grf_rms_r_vertical, grf_rms_r_anterior,
             grf_rms_r_terminal_stance_vertical, grf_rms_r_loading_response_vertical]
