@@ -13,6 +13,7 @@ out of the ground-force figures.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import exudyn as exu
@@ -141,11 +142,19 @@ def run(model, ik, cfg, *, knee=None, solver=None, progress=print,
             p = m.max_force / g.full_force_error
             return p, p / g.integral_time, p * g.derivative_time
 
-        unknown = sorted(set(g.tone) - {m.name for m in paths})
-        if unknown:
-            raise InputError(f"no driven muscle {', '.join(unknown)} for a tone",
-                             key="experiment.fd.muscles.tone",
-                             expected="some of " + ", ".join(m.name for m in paths))
+        for key, names_given in (("tone", g.tone), ("strength", g.strength)):
+            unknown = sorted(set(names_given) - {m.name for m in paths})
+            if unknown:
+                raise InputError(f"no driven muscle {', '.join(unknown)} for a {key}",
+                                 key=f"experiment.fd.muscles.{key}",
+                                 expected="some of " + ", ".join(m.name for m in paths))
+        weak = {k: v for k, v in g.strength.items() if not v > 0.0}
+        if weak:
+            raise InputError("a muscle's strength is a factor on its maximum force",
+                             key="experiment.fd.muscles.strength", expected="factor > 0",
+                             got=weak)
+        paths = [dataclasses.replace(m, max_force=m.max_force * g.strength[m.name])
+                 if m.name in g.strength else m for m in paths]
         bad = {k: v for k, v in g.tone.items() if not 0.0 <= v <= 1.0}
         if bad:
             raise InputError("a muscle's tone is a share of its maximum force",

@@ -157,6 +157,9 @@ class MuscleGains:
     # Co-contraction the length PID does not make: muscle name -> the least force it pulls
     # with, as a share of its maximum (the PID's force is raised to it, never lowered).
     tone: dict[str, float] = field(default_factory=lambda: MappingProxyType({}))
+    # Muscle name -> factor on its maximum force (its gains follow, P = Fmax /
+    # full_force_error): a muscle the walk holds at its maximum, made stronger to test it.
+    strength: dict[str, float] = field(default_factory=lambda: MappingProxyType({}))
 
 
 @dataclass(frozen=True)

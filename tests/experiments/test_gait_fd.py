@@ -113,3 +113,24 @@ def test_a_timed_run_splits_its_solve_by_phase(walk):
     assert split["contacts"] > 0.0
     parts = sum(v for k, v in split.items() if k != "total")
     assert parts <= split["total"] * 1.05 and split["total"] <= res.wall
+
+
+def test_a_muscles_strength_scales_its_cap_and_a_wrong_one_is_said(walk):
+    sc, ik, fd = walk
+    f_max = {m.name: m.max_force for m in ik.model.muscles}
+    # The muscle nearest its maximum, made weak enough that the cap must hold it.
+    name = max(fd.muscle_forces, key=lambda n: fd.muscle_forces[n].max() / f_max[n])
+    factor = 0.5 * fd.muscle_forces[name].max() / f_max[name]
+    cfg = sc.experiment.fd
+    weaker = dataclasses.replace(cfg, muscles=dataclasses.replace(
+        cfg.muscles, strength={name: factor}))
+    res = gait_fd.run(ik.model, ik.result, weaker, progress=lambda s: None)
+    assert res.completed, res.message
+    cap = factor * f_max[name]
+    assert 0.99 * cap <= res.muscle_forces[name].max() <= cap * (1.0 + 1e-9)
+    for strength, match in (({"nope_r": 2.0}, "no driven muscle nope_r for a strength"),
+                            ({name: 0.0}, "factor on its maximum force")):
+        bad = dataclasses.replace(cfg, muscles=dataclasses.replace(cfg.muscles,
+                                                                   strength=strength))
+        with pytest.raises(InputError, match=match):
+            gait_fd.run(ik.model, ik.result, bad)
