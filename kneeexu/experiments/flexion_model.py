@@ -23,6 +23,8 @@ from . import dynamic_mri, flexion_outputs, passive_flexion
 
 TIBIA_CHANNELS = ("tibia_flexion", "tibia_adduction", "tibia_internal_rotation",
                   "tibia_lateral", "tibia_anterior", "tibia_proximal")
+
+
 def _unit(channel_unit: str) -> str:
     return "rad" if channel_unit == "deg" else channel_unit
 

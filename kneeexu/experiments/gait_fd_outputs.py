@@ -104,9 +104,10 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
         # Per stance phase, toe-off apart: where the source's force was worst.
         pl = {s: plates.force[s][analysed] for s in fd.feet if s in plates.force}
         ours = {s: fd.feet[s][analysed] for s in pl}
-        phase_rows = grf_phases.phase_scores(t[analysed], ours, pl, weight)
-        toe_lines = grf_phases.toe_off_lines(t[analysed], ours, pl)
-        for st in grf_phases.stances(t[analysed], ours, pl):
+        found = grf_phases.stances(t[analysed], ours, pl)
+        phase_rows = grf_phases.phase_scores(found, t[analysed], ours, pl, weight)
+        toe_lines = grf_phases.toe_off_lines(found)
+        for st in found:
             toe_off.setdefault(st.foot, st.predicted_off - st.off)  # the first stance's [s]
         if phase_rows:
             paths["grf_phases"] = grf_phases.write_phase_table(run_dir / "grf_phases.csv",

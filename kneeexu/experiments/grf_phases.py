@@ -44,45 +44,42 @@ class Stance:
     predicted_off: float   # the predicted foot's "off" event nearest the plates' toe-off, or NaN
 
 
-def _events(time, vertical, kind):
-    return [t for t, k in contact_events(time, vertical) if k == kind]
-
-
 def stances(time, ours: dict, plates: dict) -> list[Stance]:
     """The stances the plates record whole, per foot; ``ours`` and ``plates``: {foot: (N, 3)
     force [N]} on the clock ``time`` [s] (plates NaN outside their record)."""
+    events = {s: contact_events(time, np.nan_to_num(g[:, 1])) for s, g in plates.items()}
     out = []
-    for s, g in plates.items():
-        vertical = np.nan_to_num(g[:, 1])
-        ons, offs = _events(time, vertical, "on"), _events(time, vertical, "off")
-        other = [o for o in plates if o != s]
+    for s in plates:
+        ons = [t for t, k in events[s] if k == "on"]
+        offs = [t for t, k in events[s] if k == "off"]
+        other = [events[o] for o in plates if o != s]
+        pred = [t for t, k in contact_events(time, ours[s][:, 1]) if k == "off"] \
+            if s in ours else []
         for on in ons:
             later = [x for x in offs if x > on]
-            if not later:
+            if not later or later[0] - on < MIN_STANCE:
                 continue
             off = later[0]
             d = off - on
-            if d < MIN_STANCE:
-                continue
             bounds, source = [on + f * d for f in PERRY] + [off], "Perry's timing"
             if other:
-                ov = np.nan_to_num(plates[other[0]][:, 1])
-                o_off = [x for x in _events(time, ov, "off") if on < x < off]
-                o_on = [x for x in _events(time, ov, "on") if on < x < off]
+                o_off = [t for t, k in other[0] if k == "off" and on < t < off]
+                o_on = [t for t, k in other[0] if k == "on" and on < t < off]
                 if o_off and o_on and o_off[0] < o_on[-1]:
                     a, b = o_off[0], o_on[-1]
                     bounds, source = [a, 0.5 * (a + b), b, off], "the other foot's plates"
-            pred = _events(time, ours[s][:, 1], "off") if s in ours else []
             near = min(pred, key=lambda x: abs(x - off)) if pred else float("nan")
             out.append(Stance(s, on, off, tuple(bounds), source, near))
     return out
 
 
-def phase_scores(time, ours: dict, plates: dict, weight: float) -> list[dict]:
-    """Per stance, phase and component: {foot, phase, component, start, end [s], rms [BW],
-    bias [BW] (ours − plates, mean), r2, samples, bounds}."""
+def phase_scores(found: list[Stance], time, ours: dict, plates: dict,
+                 weight: float) -> list[dict]:
+    """Per stance of ``found`` (:func:`stances`), phase and component: {foot, phase,
+    component, start, end [s], rms [BW], bias [BW] (ours − plates, mean), r2, samples,
+    bounds}."""
     rows = []
-    for st in stances(time, ours, plates):
+    for st in found:
         if st.foot not in ours:
             continue
         starts = (st.on,) + st.bounds[:-1]
@@ -99,10 +96,10 @@ def phase_scores(time, ours: dict, plates: dict, weight: float) -> list[dict]:
     return rows
 
 
-def toe_off_lines(time, ours: dict, plates: dict) -> list[str]:
+def toe_off_lines(found: list[Stance]) -> list[str]:
     """The summary's lines: each stance's toe-off, predicted against the plates."""
     lines = []
-    for st in stances(time, ours, plates):
+    for st in found:
         if np.isfinite(st.predicted_off):
             lines.append(f"- foot {st.foot} toe-off: predicted {st.predicted_off:.3f} s, plates "
                          f"{st.off:.3f} s ({1000 * (st.predicted_off - st.off):+.0f} ms); "

@@ -75,15 +75,12 @@ class _Fields:
 
     def __init__(self, geometry: KneeGeometry, spacing: float, margin: float):
         self.geometry, self.spacing, self.margin = geometry, spacing, margin
-        self._sdf = {}
 
     def __call__(self, role: str):
-        if role not in self._sdf:
-            self._sdf[role] = self.geometry.derived(
-                ("sdf", role, self.spacing, self.margin),
-                lambda: build_sdf(self.geometry.contact_surface(role), spacing=self.spacing,
-                                  margin=self.margin))
-        return self._sdf[role]
+        return self.geometry.derived(
+            ("sdf", role, self.spacing, self.margin),
+            lambda: build_sdf(self.geometry.contact_surface(role), spacing=self.spacing,
+                              margin=self.margin))
 
 
 def facing_points(mesh: trimesh.Trimesh, direction, cone_deg: float = FACING_CONE_DEG):

@@ -33,7 +33,8 @@ def test_phases_come_from_the_other_foots_plates_and_toe_off_is_timed():
     assert (right.on, right.off) == pytest.approx((0.2, 0.8))
     assert right.bounds == pytest.approx((0.3, 0.5, 0.7, 0.8))
     assert right.predicted_off == pytest.approx(0.82)
-    rows = {(r["phase"], r["component"]): r for r in gp.phase_scores(T, ours, plates, W)
+    found = gp.stances(T, ours, plates)
+    rows = {(r["phase"], r["component"]): r for r in gp.phase_scores(found, T, ours, plates, W)
             if r["foot"] == "r"}
     assert rows[("pre-swing", "vertical")]["rms"] == pytest.approx(0.1)
     assert rows[("pre-swing", "vertical")]["bias"] == pytest.approx(0.1)
@@ -42,7 +43,7 @@ def test_phases_come_from_the_other_foots_plates_and_toe_off_is_timed():
     assert rows[("pre-swing", "vertical")]["samples"] == 100
     for phase in ("loading response", "mid stance", "terminal stance"):
         assert rows[(phase, "vertical")]["rms"] == 0.0
-    lines = gp.toe_off_lines(T, ours, plates)
+    lines = gp.toe_off_lines(found)
     assert any("foot r toe-off" in x and "+20 ms" in x for x in lines)
 
 
@@ -52,7 +53,7 @@ def test_without_the_other_foot_on_a_plate_perrys_timing_cuts_the_stance():
     (right,) = gp.stances(T, plates, plates)
     assert right.source == "Perry's timing"
     assert right.bounds == pytest.approx((0.3, 0.5, 0.7, 0.8))  # 10/30/50 of a 60 % stance
-    rows = gp.phase_scores(T, plates, plates, W)
+    rows = gp.phase_scores(gp.stances(T, plates, plates), T, plates, plates, W)
     assert {r["phase"] for r in rows} == set(gp.PHASES)
     assert all(r["rms"] == 0.0 for r in rows)
 
@@ -64,13 +65,13 @@ def test_a_stance_cut_by_the_record_is_not_scored_and_a_foot_that_never_lifts_is
     assert gp.stances(T, plates, plates) == []
     plates = {"r": _foot((0.2, 0.8))}
     ours = {"r": _foot((0.1, 2.1))}
-    assert gp.toe_off_lines(T, ours, plates) == [
+    assert gp.toe_off_lines(gp.stances(T, ours, plates)) == [
         "- foot r toe-off: plates 0.800 s, the predicted foot never leaves the floor"]
 
 
 def test_the_table_and_summary_name_each_phase(tmp_path):
     plates = _plates()
-    rows = gp.phase_scores(T, plates, plates, W)
+    rows = gp.phase_scores(gp.stances(T, plates, plates), T, plates, plates, W)
     path = gp.write_phase_table(tmp_path / "grf_phases.csv", rows)
     text = path.read_text().splitlines()
     assert text[0].startswith("foot,phase,component,start [s],end [s],rms [BW]")
