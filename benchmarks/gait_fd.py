@@ -6,7 +6,9 @@ forward dynamics, h = 1 ms, medians of --repeats runs):
   hinge, muscles        gait_normal.yaml: the right leg driven by its 44 muscles (the source's);
   anatomical, muscles   gait_normal_anatomical.yaml: the default knee inside the body;
   anatomical, Python muscle laws (--python-laws): the same with the muscles' piece law left in
-                        Python instead of compiled (exudyn.symbolic), to show what that buys.
+                        Python instead of compiled (exudyn.symbolic), to show what that buys;
+  anatomical, modified Newton (--modified-newton): the same with modified Newton instead of
+                        the scenario's full Newton (solver.newton), to show what that buys.
 The ratios against the baseline split the cost by ablation: muscles = row 2 / row 1, the knee
 = row 3 / row 2. Each row's steps are also split by phase (``gait_fd.solver_split``): the
 contact callbacks (knee and floor, batched), the rest of the model's right-hand side and
@@ -15,12 +17,14 @@ controllers' pre-step updates) and the rest of the wall time. The issue's target
 cycle (about 1.1 s) with the anatomical knee in <= 10 s wall (the source's Adams run:
 16-73 min).
 
-Run: ``python benchmarks/gait_fd.py [--cycles 0.3] [--repeats 1] [--python-laws]``.
+Run: ``python benchmarks/gait_fd.py [--cycles 0.3] [--repeats 1] [--python-laws]
+[--modified-newton]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import statistics
 import tempfile
@@ -44,8 +48,9 @@ def _ik(yaml: str, cycles: float, tmp: Path, fd=None):
 PHASES = ("contacts", "other model", "linear solver", "python hooks", "rest")
 
 
-def _fd(sc, ik, compiled=True):
-    res = gait_fd.run(ik.model, ik.result, sc.experiment.fd, knee=ik.knee, solver=sc.solver,
+def _fd(sc, ik, compiled=True, newton=None):
+    solver = dataclasses.replace(sc.solver, newton=newton) if newton else sc.solver
+    res = gait_fd.run(ik.model, ik.result, sc.experiment.fd, knee=ik.knee, solver=solver,
                       progress=lambda s: None, timers=True, compiled_muscles=compiled)
     span = float(res.time[-1] - res.time[0])
     split = dict(res.timers)
@@ -60,6 +65,8 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--python-laws", action="store_true",
                     help="add the anatomical row with the muscles' Python piece law")
+    ap.add_argument("--modified-newton", action="store_true",
+                    help="add the anatomical row with modified instead of full Newton")
     args = ap.parse_args(argv)
     rows = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -69,11 +76,14 @@ def main(argv=None) -> int:
             "hinge, muscles": _ik("gait_normal.yaml", args.cycles, Path(tmp) / "h"),
             "anatomical, muscles": _ik("gait_normal_anatomical.yaml", args.cycles,
                                        Path(tmp) / "a")}
-        jobs = [(label, sc, ik, True) for label, (sc, ik) in setups.items()]
+        jobs = [(label, sc, ik, True, None) for label, (sc, ik) in setups.items()]
         if args.python_laws:
-            jobs.append(("anatomical, Python laws", *setups["anatomical, muscles"], False))
-        for label, sc, ik, compiled in jobs:
-            runs = [_fd(sc, ik, compiled) for _ in range(args.repeats)]
+            jobs.append(("anatomical, Python laws", *setups["anatomical, muscles"], False, None))
+        if args.modified_newton:
+            jobs.append(("anatomical, modified", *setups["anatomical, muscles"], True,
+                         "modified"))
+        for label, sc, ik, compiled, newton in jobs:
+            runs = [_fd(sc, ik, compiled, newton) for _ in range(args.repeats)]
             rows[label] = {k: statistics.median(r[k] for r in runs)
                            for k in ("wall", "span", "steps", "newton", *PHASES)}
             rows[label]["ok"] = all(r["ok"] for r in runs)
@@ -101,6 +111,10 @@ def main(argv=None) -> int:
         p = rows["anatomical, Python laws"]
         print(f"compiled muscle laws: {(p['wall'] / p['span']) / (a['wall'] / a['span']):.2f}x "
               f"faster than the Python laws on the anatomical row")
+    if "anatomical, modified" in rows:
+        m = rows["anatomical, modified"]
+        print(f"full Newton: {(m['wall'] / m['span']) / (a['wall'] / a['span']):.2f}x "
+              f"faster than modified Newton on the anatomical row")
     return 0
 
 

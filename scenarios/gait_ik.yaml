@@ -20,9 +20,15 @@ body:
 # at 0.75 s (h = 1 ms) and 0.89 s (0.5 ms) and completed at 0.25 ms (78 s); the IK took 2965
 # steps for 1.1 s (39 s). With 1e-3 and a new Jacobian every step both complete at 1 ms on the
 # first attempt, the FD's knee within 0.7 deg RMS of the 0.25 ms run (docs/gait_fd.md).
+# Full Newton: on the knee in the walking body the second iteration on a step's first
+# Jacobian diverged at most steps, so modified Newton spent five or six iterations and three
+# Jacobians a step. Full Newton needs about 2.8 of each: one cycle of IK 63.7 -> 39.9 s and of
+# forward dynamics 71.8 -> 38.8 s, the knee 8.0 deg RMS from the IK either way
+# (docs/gait_fd.md). The implant knee (gait_ik_jw.yaml) is faster with modified Newton.
 solver:
   newton_rel_tol: 1.0e-3
   jacobian_update_per_step: true
+  newton: full
 experiment:
   kind: gait_ik
   walk: {cycle_time: 1.1 s, cycles: 2, sink: 3 mm}

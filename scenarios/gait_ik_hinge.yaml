@@ -5,5 +5,7 @@ body:
   knees: {right: hinge}
 # Without the knee's contacts the modified-Newton Jacobian holds: updating it every step made
 # the forward dynamics slower (4.6 -> 7.5 s wall for one cycle), with no retry either way.
+# So does modified Newton: one Jacobian serves many steps.
 solver:
   jacobian_update_per_step: false
+  newton: modified

@@ -302,6 +302,7 @@ def run(knee: KneeModel, scenario, *, progress=print, run_dir: Path | None = Non
                                newton_rel_tol=sol.newton_rel_tol,
                                newton_abs_tol=sol.newton_abs_tol,
                                jacobian_update_per_step=sol.jacobian_update_per_step,
+                               full_newton=sol.newton == "full",
                                record_period=sol.record_period)
     # Start from zero accelerations instead of solving for them: the gravity and tone loads
     # are set by the pre-step hooks, which run only after Exudyn's initial-acceleration

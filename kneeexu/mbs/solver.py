@@ -103,7 +103,8 @@ def solver_settings(end_time: float, step: float, *, spectral_radius: float = 0.
                     loads_jacobian: int = 2, adaptive_step: bool = True,
                     start_time: float = 0.0,
                     max_modified_newton_iterations: int = DEFAULT_MAX_MODIFIED_NEWTON_ITERATIONS,
-                    jacobian_update_per_step: bool = False) -> exu.SimulationSettings:
+                    jacobian_update_per_step: bool = False,
+                    full_newton: bool = False) -> exu.SimulationSettings:
     """Exudyn settings for a generalized-α run from ``start_time`` to ``end_time`` [s] with
     maximum step ``step`` [s].
 
@@ -115,6 +116,7 @@ def solver_settings(end_time: float, step: float, *, spectral_radius: float = 0.
     past which the Jacobian is updated (see DEFAULT_MAX_MODIFIED_NEWTON_ITERATIONS for why 3;
     Exudyn's own default is 8). jacobian_update_per_step:
     ``newton.modifiedNewtonJacUpdatePerStep``, a new Jacobian at every step (slower here).
+    full_newton: a new Jacobian at every iteration (``newton.useModifiedNewton`` False).
     """
     span = end_time - start_time
     if not (step > 0 and span > 0):
@@ -143,7 +145,7 @@ def solver_settings(end_time: float, step: float, *, spectral_radius: float = 0.
     ti.endTime = float(end_time)
     ti.numberOfSteps = n_steps
     ti.generalizedAlpha.spectralRadius = float(spectral_radius)
-    ti.newton.useModifiedNewton = True
+    ti.newton.useModifiedNewton = not full_newton
     ti.newton.maxModifiedNewtonIterations = int(max_modified_newton_iterations)
     ti.newton.modifiedNewtonJacUpdatePerStep = bool(jacobian_update_per_step)
     ti.newton.relativeTolerance = float(newton_rel_tol)
@@ -333,7 +335,8 @@ def scenario_tolerances(solver) -> dict:
         return {}
     return {"newton_rel_tol": solver.newton_rel_tol, "newton_abs_tol": solver.newton_abs_tol,
             "spectral_radius": solver.spectral_radius,
-            "jacobian_update_per_step": solver.jacobian_update_per_step}
+            "jacobian_update_per_step": solver.jacobian_update_per_step,
+            "full_newton": solver.newton == "full"}
 
 
 def scenario_retries(solver) -> dict:

@@ -168,6 +168,12 @@ class Solver:
     # A new Jacobian at every step instead of when modified Newton stalls: dearer per step, but
     # the whole walking body then needs no retry at a smaller step (docs/gait_fd.md).
     jacobian_update_per_step: bool = False
+    # "full": a new Jacobian at every Newton iteration. On the anatomical knee in the walking
+    # body the second iteration on a step's first Jacobian diverges at most steps, so modified
+    # Newton pays three Jacobians and five or six iterations a step where full Newton needs two
+    # or three of each (docs/gait_fd.md). Modified Newton stays the default: on the hinge body
+    # one Jacobian serves many steps.
+    newton: Literal["modified", "full"] = "modified"
     ligament_backend: Literal["symbolic", "python"] = "symbolic"
     record_period: float = field(default=1e-2, metadata=_q("s", positive=True))
 

@@ -39,6 +39,33 @@ def test_newton_jacobian_update_settings_pass_through():
     assert newton.useModifiedNewton
 
 
+def test_full_newton_renews_the_jacobian_every_iteration_and_agrees_with_modified():
+    ends, counts = {}, {}
+    for full in (False, True):
+        sc, mbs, h = _stiff_drop()
+        run_dynamic(mbs, solver_settings(0.05, 1e-4, newton_rel_tol=1e-10, full_newton=full), h)
+        it = mbs.sys["dynamicSolver"].it
+        counts[full] = (it.newtonStepsCount, it.newtonJacobiCount)
+        ends[full] = np.asarray(mbs.GetNodeOutput(h["tibia"].node, exu.OutputVariableType.Position))
+    newton, jacobians = counts[True]
+    assert jacobians == newton > 0
+    assert counts[False][1] < counts[False][0]
+    # The same trajectory to the Newton tolerance: the tibia's end position.
+    assert np.abs(ends[True] - ends[False]).max() < 1e-6
+
+
+def test_a_scenario_asks_for_full_newton(tmp_path):
+    from kneeexu import scenario
+    from kneeexu.mbs.solver import scenario_tolerances
+    p = tmp_path / "s.yaml"
+    p.write_text("name: s\nsolver: {newton: full}\n")
+    tol = scenario_tolerances(scenario.load(p).solver)
+    assert tol["full_newton"] is True
+    assert not solver_settings(1.0, 1e-3, **tol).timeIntegration.newton.useModifiedNewton
+    p.write_text("name: s\n")
+    assert scenario_tolerances(scenario.load(p).solver)["full_newton"] is False
+
+
 @pytest.mark.parametrize("kwargs", [dict(end_time=1.0, step=0.3), dict(end_time=0.0, step=1e-3),
                                     dict(end_time=1.0, step=1e-3, spectral_radius=1.5),
                                     dict(end_time=1.0, step=1e-3, loads_jacobian=3),

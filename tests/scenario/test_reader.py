@@ -95,6 +95,7 @@ def test_resolved_scenario_round_trips(tmp_path):
     ("name: a\nligaments: {law: blankevort}\n", "ligaments.law",
      "unknown choice (did you mean 'blankevoort1991'?)"),
     ("name: a\ngeometry: {knee: nope}\n", "geometry.knee", "unknown choice"),
+    ("name: a\nsolver: {newton: quasi}\n", "solver.newton", "unknown choice"),
     ("description: no name\n", "name", "missing key"),
     ("name: 3\n", "name", "wrong type"),
     ("name: a\nligaments: {bundles: {ACL: {}}}\n", "ligaments.bundles.ACL.stiffness", "missing key"),
