@@ -62,8 +62,9 @@ class FloorContact:
                              "n contact laws", got=(self.centres.shape, len(laws)))
         self.groups = [(law, np.array([i for i in range(n) if laws[i] == law]))
                        for law in dict.fromkeys(laws)]
-        self._laws = np.array([[law.stiffness, law.exponent, law.damping_max, law.damping_depth]
-                               for law in laws], dtype=float)
+        # One row per sphere in floor_kernel's LAW_COLUMNS order (the compiled kernels' input).
+        self.law_table = np.array([[law.stiffness, law.exponent, law.damping_max,
+                                    law.damping_depth] for law in laws], dtype=float)
         self.friction = friction
         self.height = float(height)
         self.anchors = np.full((n, 3), np.nan)   # NaN: not in contact at the last commit
@@ -85,7 +86,7 @@ class FloorContact:
         normal, fric, depth = np.empty(n), np.empty((n, 3)), np.empty(n)
         fp = self.friction
         # The ramp scales stiffness and damping: force and friction (∝ N) scale with them.
-        laws = self._laws if self.scale == 1.0 else self._laws * np.array(
+        laws = self.law_table if self.scale == 1.0 else self.law_table * np.array(
             [self.scale, 1.0, self.scale, 1.0])
         f, tq = floor_loads(np.asarray(p, float), np.ascontiguousarray(r, dtype=float),
                             np.asarray(v, float), np.asarray(w, float), self.centres,

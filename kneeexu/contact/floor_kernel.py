@@ -139,3 +139,30 @@ def floor_jacobians(p, r, v, w, pa, centres, radii, laws, anchors, height, mu_s,
             for k in range(12):
                 target[k, col] = (plus[k] - minus[k]) / (2.0 * h)
     return jac, jacv
+
+
+@njit(cache=True, fastmath=False)
+def floor_batch(pos, rot, vel, omega, rows, body_a, body_b, starts, centres, radii, laws,
+                anchors, heights, friction, want_jac, hu, ht, hv, hw, wrench, jac, jacv):
+    """Every floor pair of a contact batch in one call: pair k (its sphere rows
+    ``starts[k]:starts[k + 1]`` of ``centres``, ``radii``, ``laws`` (already scaled by the
+    floor's ramp) and ``anchors``; ``friction[k]``: static, dynamic, stiction velocity, friction
+    velocity, presliding, damping time) writes row ``rows[k]`` of ``wrench`` and, with
+    ``want_jac``, of ``jac`` and ``jacv``: the same numbers as one :func:`_wrench_b` and
+    :func:`floor_jacobians` per pair, without a Python call per pair."""
+    for k in range(rows.shape[0]):
+        a, b, s, e = body_a[k], body_b[k], starts[k], starts[k + 1]
+        n = e - s
+        nrm, fr, dp = np.empty(n), np.empty((n, 3)), np.empty(n)
+        fp = friction[k]
+        out = _wrench_b(pos[b], rot[b], vel[b], omega[b], pos[a], centres[s:e], radii[s:e],
+                        laws[s:e], anchors[s:e], heights[k], fp[0], fp[1], fp[2], fp[3],
+                        fp[4], fp[5], nrm, fr, dp)
+        wrench[rows[k]] = out
+        if want_jac:
+            j, jv = floor_jacobians(pos[b].copy(), rot[b].copy(), vel[b].copy(),
+                                    omega[b].copy(), pos[a].copy(), centres[s:e], radii[s:e],
+                                    laws[s:e], anchors[s:e], heights[k], fp[0], fp[1], fp[2],
+                                    fp[3], fp[4], fp[5], hu, ht, hv, hw)
+            jac[rows[k]] = j
+            jacv[rows[k]] = jv

@@ -4,8 +4,9 @@ The loads coupling (:mod:`kneeexu.mbs.contact_loads`) costs four Python load cal
 per residual and a numerical load Jacobian (1 + 2·14 states per pair). Here one object with a
 zero (empty sparse) mass matrix spans the nodes of every moving body in a contact pair; its
 ``forceUserFunction`` evaluates every pair once per call — the kernel's mesh contacts in one
-compiled loop (:mod:`kneeexu.mbs.contact_batch_kernel`), other contact objects (e.g. the
-tests' sphere–plane) in a Python loop — and its ``jacobianUserFunction`` maps the contacts'
+compiled loop (:mod:`kneeexu.mbs.contact_batch_kernel`), the floor contacts in another
+(:func:`kneeexu.contact.floor_kernel.floor_batch`), other contact objects (e.g. the tests'
+sphere–plane) in a Python loop — and its ``jacobianUserFunction`` maps the contacts'
 analytic 12×12 Jacobians to node coordinates, so Newton needs no numerical differentiation.
 A contact object without a Jacobian (``jacobian`` None in its result) is differentiated here
 by central differences in global increments (24 extra evaluations of that pair per Jacobian).
@@ -30,7 +31,9 @@ import exudyn as exu
 import numpy as np
 from exudyn import itemInterface as eii
 
-from ..contact import kernel
+from ..contact import floor_kernel, kernel
+from ..contact.floor import FD_STEPS as FLOOR_FD_STEPS
+from ..contact.floor import FloorContact
 from ..contact.mesh_contact import MeshContact
 from ..errors import InputError
 from ..parts import MeshContactPairSpec
@@ -180,9 +183,11 @@ class ContactBatch:
         pb = np.array([index[b.name] for _, _, _, b in self.pairs], dtype=np.int64)
         mesh = [i for i, (_, c, _, _) in enumerate(self.pairs) if isinstance(c, MeshContact)]
         self._mesh = np.array(mesh, dtype=np.int64)
-        self._other = [i for i in range(len(self.pairs)) if i not in set(mesh)]
+        floor = [i for i, (_, c, _, _) in enumerate(self.pairs) if isinstance(c, FloorContact)]
+        self._other = [i for i in range(len(self.pairs)) if i not in set(mesh) | set(floor)]
         self._pair_a, self._pair_b = pa, pb
         self._mesh_args = self._pack_mesh([self.pairs[i][1] for i in mesh], pa[mesh], pb[mesh])
+        self._floor = self._pack_floor(floor, pa, pb)
         self._pos = np.zeros((nb, 3))
         self._vel = np.zeros((nb, 3))
         self._rot = np.zeros((nb, 3, 3))
@@ -224,6 +229,42 @@ class ContactBatch:
         self._unused = (np.empty(n_points), np.empty((n_points, 3)), np.empty((n_regions, 3)),
                         np.empty((n_regions, 3)))
         return tables, work
+
+    def _pack_floor(self, rows, pa, pb):
+        """The floor pairs' spheres, laws and friction in flat tables for
+        :func:`kneeexu.contact.floor_kernel.floor_batch` (None without floor pairs); what moves
+        between steps (the anchors, the ramp's scale) is read at each evaluation."""
+        if not rows:
+            return None
+        contacts = [self.pairs[i][1] for i in rows]
+        counts = [len(c.centres) for c in contacts]
+        fric = [c.friction for c in contacts]
+        return {"contacts": contacts, "rows": np.array(rows, dtype=np.int64),
+                "a": pa[rows], "b": pb[rows], "counts": np.array(counts),
+                "starts": np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
+                "centres": np.ascontiguousarray(np.concatenate([c.centres for c in contacts])),
+                "radii": np.concatenate([c.radii for c in contacts]),
+                "laws": np.ascontiguousarray(np.concatenate([c.law_table for c in contacts])),
+                "heights": np.array([c.height for c in contacts]),
+                "friction": np.array([[f.static, f.dynamic, f.stiction_velocity,
+                                       f.friction_velocity, f.presliding, f.damping_time]
+                                      for f in fric])}
+
+    def _evaluate_floor(self, want_jac, wrench, jac, jacv):
+        fl = self._floor
+        contacts = fl["contacts"]
+        anchors = np.ascontiguousarray(np.concatenate([c.anchors for c in contacts]))
+        laws = fl["laws"]
+        scales = np.array([c.scale for c in contacts])
+        if np.any(scales != 1.0):
+            # As FloorContact.evaluate: the ramp scales stiffness and damping.
+            factor = np.repeat(scales, fl["counts"])
+            laws = laws * np.column_stack([factor, np.ones_like(factor), factor,
+                                           np.ones_like(factor)])
+        floor_kernel.floor_batch(self._pos, self._rot, self._vel, self._omega, fl["rows"],
+                                 fl["a"], fl["b"], fl["starts"], fl["centres"], fl["radii"],
+                                 laws, anchors, fl["heights"], fl["friction"], bool(want_jac),
+                                 *FLOOR_FD_STEPS, wrench, jac, jacv)
 
     def _evaluate_mesh(self, want_jac, wrench, jac, jacv):
         tables, work = self._mesh_args
@@ -278,6 +319,9 @@ class ContactBatch:
             if want_jac:
                 jac[self._mesh] = jm
                 jacv[self._mesh] = jv
+        if self._floor is not None:
+            self._evaluate_floor(want_jac, wrench, jac if want_jac else np.empty((0, 12, 12)),
+                                 jacv if want_jac else np.empty((0, 12, 12)))
         for i in self._other:
             _, contact, _, _ = self.pairs[i]
             a, b = self._pair_a[i], self._pair_b[i]

@@ -213,6 +213,51 @@ def test_analytic_jacobian_matches_finite_differences_of_the_generalized_force(s
     assert np.abs(jq[0:7, 7:14]).max() > 1e-3 * scale_q
 
 
+def test_floor_pairs_in_one_compiled_call_give_each_floor_contacts_own_numbers():
+    """Two feet's floor contacts and a sphere–plane pair in one batch: every floor pair's
+    wrench and Jacobians are its own FloorContact.evaluate's, including a pair whose spheres
+    hold anchors from a commit and a pair ramped in at half scale."""
+    from kneeexu.contact.floor import FloorContact
+    from kneeexu.tissues.hertz_contact import FOOT_GROUND
+    corners = np.array([[x, -RADIUS + 0.4 * (x > 0), z] for x in (-30.0, 30.0)
+                        for z in (-15.0, 15.0)])
+    floors = {"heel": FloorContact(corners, 2.0, FOOT_GROUND),
+              "ball": FloorContact(corners[:3] * 0.5, [2.0, 3.0, 2.5],
+                                   [FOOT_GROUND, FOOT_GROUND, hertz_contact.CARTILAGE])}
+    ground = RigidBodySpec("ground", 0.0, fixed=True)
+    bodies = (ground, _ball(gap=-1.0), RigidBodySpec("foot", 1e-3, inertia=np.eye(3) * 0.1,
+                                                     position=(5.0, 5.0, 2.0)))
+    parts = Parts(bodies=bodies, contact_pairs=(
+        MeshContactPairSpec("heel", "heel", "ground", "ball"),
+        MeshContactPairSpec("sp", "sp", "ground", "ball"),
+        MeshContactPairSpec("ball_of_foot", "ball", "ground", "foot")))
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    sphere_plane = SpherePlaneContact((0, 0, 0), (0, 1, 0), BALL_CENTRE, RADIUS)
+    h = build(mbs, parts, contacts={**floors, "sp": sphere_plane}, contact_coupling="batched")
+    batch = h["heel"].coupling.batch
+    q, q_t = _state_in_contact(batch, np.random.default_rng(5))
+    batch.evaluate(q, q_t)   # the body states, for the commit below
+    b = batch._pair_b[0]
+    floors["heel"].commit((batch._pos[b].copy(), batch._rot[b].copy()),
+                          (batch._vel[b].copy(), batch._omega[b].copy()))
+    assert np.isfinite(floors["heel"].anchors).any()
+    floors["ball"].scale = 0.5
+    wrench, jac, jacv = batch.evaluate(q, q_t, True)
+    for row, name in ((0, "heel"), (2, "ball")):
+        a, b = batch._pair_a[row], batch._pair_b[row]
+        r = floors[name].evaluate((batch._pos[a], batch._rot[a]), (batch._pos[b], batch._rot[b]),
+                                  (batch._vel[a], batch._omega[a]),
+                                  (batch._vel[b], batch._omega[b]), want_jacobian=True)
+        assert np.abs(r.force_b).max() > 1.0   # in contact
+        np.testing.assert_array_equal(wrench[row], np.concatenate(
+            [r.force_a, r.torque_a, r.force_b, r.torque_b]))
+        np.testing.assert_array_equal(jac[row], r.jacobian)
+        np.testing.assert_array_equal(jacv[row], r.jacobian_velocity)
+    assert np.abs(wrench[1]).max() > 10.0   # the sphere–plane pair, still in its own loop
+    np.testing.assert_array_equal(batch.evaluate(q, q_t), wrench)
+
+
 def test_numerical_fallback_jacobian_of_a_contact_without_one():
     """Central differences in global increments reproduce the mesh kernel's analytic
     Jacobians (the fallback used for contact objects that give none, e.g. sphere–plane)."""
