@@ -215,8 +215,8 @@ def test_analytic_jacobian_matches_finite_differences_of_the_generalized_force(s
 
 def test_floor_pairs_in_one_compiled_call_give_each_floor_contacts_own_numbers():
     """Two feet's floor contacts and a sphere–plane pair in one batch: every floor pair's
-    wrench and Jacobians are its own FloorContact.evaluate's, including a pair whose spheres
-    hold anchors from a commit and a pair ramped in at half scale."""
+    wrench and Jacobians are its own FloorContact.evaluate's (to round-off), including a pair
+    whose spheres hold anchors from a commit and a pair ramped in at half scale."""
     from kneeexu.contact.floor import FloorContact
     from kneeexu.tissues.hertz_contact import FOOT_GROUND
     corners = np.array([[x, -RADIUS + 0.4 * (x > 0), z] for x in (-30.0, 30.0)
@@ -250,10 +250,11 @@ def test_floor_pairs_in_one_compiled_call_give_each_floor_contacts_own_numbers()
                                   (batch._vel[a], batch._omega[a]),
                                   (batch._vel[b], batch._omega[b]), want_jacobian=True)
         assert np.abs(r.force_b).max() > 1.0   # in contact
-        np.testing.assert_array_equal(wrench[row], np.concatenate(
-            [r.force_a, r.torque_a, r.force_b, r.torque_b]))
-        np.testing.assert_array_equal(jac[row], r.jacobian)
-        np.testing.assert_array_equal(jacv[row], r.jacobian_velocity)
+        # The same law; only the floor torque's sum is associated differently (round-off).
+        np.testing.assert_allclose(wrench[row], np.concatenate(
+            [r.force_a, r.torque_a, r.force_b, r.torque_b]), rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(jac[row], r.jacobian, rtol=1e-9, atol=1e-6)
+        np.testing.assert_allclose(jacv[row], r.jacobian_velocity, rtol=1e-9, atol=1e-6)
     assert np.abs(wrench[1]).max() > 10.0   # the sphere–plane pair, still in its own loop
     np.testing.assert_array_equal(batch.evaluate(q, q_t), wrench)
 
