@@ -6,6 +6,7 @@ import json
 import numpy as np
 import pytest
 
+from kneeexu import scenario
 from kneeexu.paths import PROJECT_ROOT
 from kneeexu.results import read_table
 from kneeexu.sweeps import studies
@@ -70,9 +71,15 @@ def test_the_horn_study_sets_the_horns_and_reads_the_menisci(tmp_path):
     load_script("sweep_horns").report(result)
     out = env_root / "horns_short"
     assert all(o.status == "ok" for o in result.outcomes.values())
-    # Shorter horns pull harder on the menisci over the same walk.
-    peak = {n: max(read_table(out / n / "knee_loads.csv")[f"{h}_force"][1].max()
-                   for h in studies.HORNS) for n in ("horns_80", "horns_120")}
+    # Shorter horns pull harder on the menisci over the same walk. The walk, as its figures,
+    # starts after the settle: while the body settles onto its feet a horn can catch a
+    # transient (a 120 % horn peaked at 15.6 N at 0.09 s, 4.5 N after).
+    settle = scenario.load(base).experiment.fd.settle
+    peak = {}
+    for n in ("horns_80", "horns_120"):
+        loads = read_table(out / n / "knee_loads.csv")
+        walk = loads["time"][1] > loads["time"][1][0] + settle
+        peak[n] = max(loads[f"{h}_force"][1][walk].max() for h in studies.HORNS)
     assert peak["horns_80"] > 2.0 * peak["horns_120"]
     for o in result.outcomes.values():
         assert o.figures["excursion_medial"][0] > 0.0
