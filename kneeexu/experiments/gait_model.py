@@ -145,7 +145,8 @@ class GaitModel:
                          progress=lambda _m: None)
         if not fd.completed and not keep_failed:
             raise SimulationFailed(fd.message, time_reached=float(fd.time[-1]), attempts=[],
-                                   culprit="", sensor_data={})
+                                   culprit="", sensor_data={}, steps_taken=fd.steps,
+                                   newton_iterations=fd.newton_iterations)
         return fd, knee
 
     def __call__(self, overrides: dict | None = None) -> dict[str, Series]:

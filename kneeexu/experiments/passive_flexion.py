@@ -331,7 +331,8 @@ def run(knee: KneeModel, scenario, *, progress=print, run_dir: Path | None = Non
         failed = SimulationFailed(f"{exc}; {diagnosis}; data so far and the last converged "
                                   f"state are in {run_dir}", time_reached=exc.time_reached,
                                   attempts=exc.attempts, culprit=exc.culprit,
-                                  sensor_data=exc.sensor_data)
+                                  sensor_data=exc.sensor_data, steps_taken=exc.steps_taken,
+                                  newton_iterations=exc.newton_iterations)
         failed.system = system
         raise failed from exc
     wall = time.perf_counter() - started

@@ -70,17 +70,20 @@ class SimulationFailed(KneeexuError):
 
     Attributes: ``time_reached`` [s] (solver time at failure), ``attempts`` (list of
     (step [s], time reached [s], solver message)), ``culprit`` (text naming the item with the
-    largest or a non-finite force), ``sensor_data`` (what the sensors stored in the last
-    attempt, as :func:`kneeexu.mbs.handles.sensor_data`).
+    largest or a non-finite force), ``sensor_data`` (what the sensors stored in the attempt
+    that got furthest, as :func:`kneeexu.mbs.handles.sensor_data`), ``steps_taken`` and
+    ``newton_iterations`` (of that attempt).
     """
 
     def __init__(self, message: str, *, time_reached: float, attempts, culprit: str,
-                 sensor_data: dict):
+                 sensor_data: dict, steps_taken: int = 0, newton_iterations: int = 0):
         super().__init__(message)
         self.time_reached = time_reached
         self.attempts = attempts
         self.culprit = culprit
         self.sensor_data = sensor_data
+        self.steps_taken = steps_taken
+        self.newton_iterations = newton_iterations
 
 
 @dataclass
@@ -308,7 +311,9 @@ def run_dynamic(mbs, settings: exu.SimulationSettings, handles: Handles | None =
                              int(it.newtonJacobiCount), int(it.currentStepIndex), wall)
         data = sensor_data(mbs, handles) if handles is not None else _all_sensor_data(mbs)
         if best is None or reached > best[0]:
-            best = (reached, step, data)
+            counts = ((int(it.currentStepIndex), int(it.newtonStepsCount)) if it is not None
+                      else (0, 0))
+            best = (reached, step, data, counts)
         if not retry:
             break
         if halving < max_halvings:
@@ -317,7 +322,7 @@ def run_dynamic(mbs, settings: exu.SimulationSettings, handles: Handles | None =
     culprit = culprit_report(mbs, handles, data)
     # A finer retry can fail sooner than a coarser one (another trajectory): keep the data of
     # the attempt that got furthest, not merely of the last.
-    furthest, furthest_step, data = best
+    furthest, furthest_step, data, (steps_taken, newton) = best
     last_recorded = max((float(d[-1, 0]) for d in data.values() if len(d)), default=float("nan"))
     tried = ", ".join(f"{s:.4g} s → t = {t:.6g} s" for s, t, _ in attempts)
     message = (f"dynamic simulation failed at t = {reached:.6g} s after {len(attempts)} "
@@ -325,7 +330,7 @@ def run_dynamic(mbs, settings: exu.SimulationSettings, handles: Handles | None =
                f"furthest attempt (step {furthest_step:.4g} s, t = {furthest:.6g} s, last "
                f"recorded t = {last_recorded:.6g} s)")
     raise SimulationFailed(message, time_reached=reached, attempts=attempts, culprit=culprit,
-                           sensor_data=data)
+                           sensor_data=data, steps_taken=steps_taken, newton_iterations=newton)
 
 
 def scenario_tolerances(solver) -> dict:
@@ -386,7 +391,9 @@ def solve_keeping(mbs, settings, handles, *, before_attempt=None, clock=None,
                        report.newton_iterations, _time.perf_counter() - started,
                        tuple((h, t) for h, t, _ in report.attempts[:-1]), report.step)
     except SimulationFailed as exc:
-        return Outcome(exc.sensor_data, False, str(exc), 0, 0, _time.perf_counter() - started)
+        # The steps and iterations of the attempt whose data is kept (the furthest).
+        return Outcome(exc.sensor_data, False, str(exc), exc.steps_taken,
+                       exc.newton_iterations, _time.perf_counter() - started)
 
 
 class ProgressTicks:

@@ -105,6 +105,8 @@ def test_failure_with_huge_step_reports_time_culprit_and_partial_data():
     assert 0.0 < err.time_reached < 0.5
     assert f"failed at t = {err.time_reached:.6g} s" in str(err)
     assert "ligament 'acl'" in err.culprit and "ligament 'acl'" in str(err)
+    # The failed attempt's own steps and iterations, not zeros.
+    assert err.steps_taken >= 1 and err.newton_iterations >= err.steps_taken
     assert len(err.attempts) == 1
     data = err.sensor_data
     t = data["tibia/position"][:, 0]
@@ -125,6 +127,13 @@ def test_retry_with_half_step_recovers():
     # The successful attempt started from t = 0 again and reached the end.
     t = report.sensor_data["tibia/position"][:, 0]
     assert t[0] == 0.0 and t[-1] == pytest.approx(0.5)
+
+
+def test_a_failed_kept_run_counts_the_steps_of_the_attempt_whose_data_it_keeps():
+    sc, mbs, h = _stiff_drop()
+    run = solve_keeping(mbs, solver_settings(0.5, 0.05, min_step=0.025, record_period=0.025),
+                        h, max_halvings=0)
+    assert not run.completed and run.steps >= 1 and run.newton >= run.steps
 
 
 def test_a_kept_run_says_which_attempt_completed_and_where_the_others_failed():
