@@ -79,15 +79,20 @@ class FloorContact:
         point_vel = v + np.cross(w, points - p)
         return points, depth, point_vel
 
+    def scaled_laws(self) -> np.ndarray:
+        """The law table under the ramp: it scales stiffness and damping, so the force and the
+        friction (∝ N) scale with them."""
+        if self.scale == 1.0:
+            return self.law_table
+        return self.law_table * np.array([self.scale, 1.0, self.scale, 1.0])
+
     def evaluate(self, pose_a, pose_b, vel_a, vel_b, want_jacobian=False) -> FloorResult:
         """The loads for one state (compiled, :mod:`.floor_kernel`)."""
         (p, r), (v, w) = pose_b, vel_b
         n = len(self.centres)
         normal, fric, depth = np.empty(n), np.empty((n, 3)), np.empty(n)
         fp = self.friction
-        # The ramp scales stiffness and damping: force and friction (∝ N) scale with them.
-        laws = self.law_table if self.scale == 1.0 else self.law_table * np.array(
-            [self.scale, 1.0, self.scale, 1.0])
+        laws = self.scaled_laws()
         f, tq = floor_loads(np.asarray(p, float), np.ascontiguousarray(r, dtype=float),
                             np.asarray(v, float), np.asarray(w, float), self.centres,
                             self.radii, laws, self.anchors, self.height, fp.static,

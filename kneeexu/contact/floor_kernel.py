@@ -160,9 +160,9 @@ def floor_batch(pos, rot, vel, omega, rows, body_a, body_b, starts, centres, rad
                         fp[4], fp[5], nrm, fr, dp)
         wrench[rows[k]] = out
         if want_jac:
-            j, jv = floor_jacobians(pos[b].copy(), rot[b].copy(), vel[b].copy(),
-                                    omega[b].copy(), pos[a].copy(), centres[s:e], radii[s:e],
-                                    laws[s:e], anchors[s:e], heights[k], fp[0], fp[1], fp[2],
-                                    fp[3], fp[4], fp[5], hu, ht, hv, hw)
+            # floor_jacobians perturbs copies: the batch's states stay as they are.
+            j, jv = floor_jacobians(pos[b], rot[b], vel[b], omega[b], pos[a], centres[s:e],
+                                    radii[s:e], laws[s:e], anchors[s:e], heights[k], fp[0],
+                                    fp[1], fp[2], fp[3], fp[4], fp[5], hu, ht, hv, hw)
             jac[rows[k]] = j
             jacv[rows[k]] = jv

@@ -231,20 +231,19 @@ class ContactBatch:
         return tables, work
 
     def _pack_floor(self, rows, pa, pb):
-        """The floor pairs' spheres, laws and friction in flat tables for
+        """The floor pairs' spheres and friction in flat tables for
         :func:`kneeexu.contact.floor_kernel.floor_batch` (None without floor pairs); what moves
-        between steps (the anchors, the ramp's scale) is read at each evaluation."""
+        between steps (the anchors, the laws under the ramp) is read at each evaluation."""
         if not rows:
             return None
         contacts = [self.pairs[i][1] for i in rows]
         counts = [len(c.centres) for c in contacts]
         fric = [c.friction for c in contacts]
         return {"contacts": contacts, "rows": np.array(rows, dtype=np.int64),
-                "a": pa[rows], "b": pb[rows], "counts": np.array(counts),
+                "a": pa[rows], "b": pb[rows],
                 "starts": np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
                 "centres": np.ascontiguousarray(np.concatenate([c.centres for c in contacts])),
                 "radii": np.concatenate([c.radii for c in contacts]),
-                "laws": np.ascontiguousarray(np.concatenate([c.law_table for c in contacts])),
                 "heights": np.array([c.height for c in contacts]),
                 "friction": np.array([[f.static, f.dynamic, f.stiction_velocity,
                                        f.friction_velocity, f.presliding, f.damping_time]
@@ -254,13 +253,7 @@ class ContactBatch:
         fl = self._floor
         contacts = fl["contacts"]
         anchors = np.ascontiguousarray(np.concatenate([c.anchors for c in contacts]))
-        laws = fl["laws"]
-        scales = np.array([c.scale for c in contacts])
-        if np.any(scales != 1.0):
-            # As FloorContact.evaluate: the ramp scales stiffness and damping.
-            factor = np.repeat(scales, fl["counts"])
-            laws = laws * np.column_stack([factor, np.ones_like(factor), factor,
-                                           np.ones_like(factor)])
+        laws = np.ascontiguousarray(np.concatenate([c.scaled_laws() for c in contacts]))
         floor_kernel.floor_batch(self._pos, self._rot, self._vel, self._omega, fl["rows"],
                                  fl["a"], fl["b"], fl["starts"], fl["centres"], fl["radii"],
                                  laws, anchors, fl["heights"], fl["friction"], bool(want_jac),
