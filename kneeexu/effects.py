@@ -19,6 +19,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 from .errors import InputError
+from .knee.quadriceps import LENHART_QUADRICEPS
 from .units import parse_unit
 
 # Bundle groups, by the source's bundle names (scenario ligaments.bundles keys).
@@ -145,8 +146,15 @@ def _contact_stiffness(scenario, v):
 
 
 def _quadriceps_tone(scenario, v):
-    return {"knee": {"quadriceps": {"force_per_line": scenario.knee.quadriceps.force_per_line
-                                    * v["scale"]}}}
+    # Both ways a scenario gives the quadriceps tone: per line, and as the quadriceps muscles'
+    # shares in knee.muscle_tone (kneeexu.knee.tone).
+    knee = {"quadriceps": {"force_per_line": scenario.knee.quadriceps.force_per_line
+                           * v["scale"]}}
+    shares = {m: s * v["scale"] for m, s in scenario.knee.muscle_tone.muscles.items()
+              if m in LENHART_QUADRICEPS.values()}
+    if shares:
+        knee["muscle_tone"] = {"muscles": shares}
+    return {"knee": knee}
 
 
 def _cartilage_thickness(scenario, v):

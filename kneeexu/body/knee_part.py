@@ -100,6 +100,11 @@ def attach_knee(bp: BodyParts, model: BodyModel, knee: KneeModel, side: str = "r
     on ``side`` (its mirror on the left)."""
     if side not in ("r", "l"):
         raise InputError(f"no knee side '{side}'", expected="r or l")
+    if knee.tone:
+        # The body's own muscles cross this knee; lines held at a fixed hip would pull twice.
+        raise InputError("knee.muscle_tone is for the knee alone; in the body the muscles pull "
+                         "themselves", key="knee.muscle_tone.muscles",
+                         expected="no muscle tone (experiment.fd.muscles.tone for the walk)")
     suffix = "" if side == "r" else "_l"
     if side == "l":
         knee = mirror_knee(knee, suffix)

@@ -64,11 +64,11 @@ class KneeSystem:
     knee: KneeModel
     handles: Handles
     driver: FlexionDriverHandle | None
-    quadriceps: list[FollowerForce]
+    quadriceps: list[FollowerForce]  # and the muscle tone lines, ramped alike
     contacts: dict[str, TimedContact]
     hooks: list[Callable] = field(default_factory=list)
     pre_step: Any = None  # the function Exudyn calls, kept alive here
-    # Fraction (0..1) of gravity and quadriceps tone applied at time t [s].
+    # Fraction (0..1) of gravity and quadriceps (and muscle) tone applied at time t [s].
     load_ramp: Callable[[float], float] = None  # None: fully on
     gravity: np.ndarray = field(default_factory=lambda: np.zeros(3))
     settle_dampers: list = field(default_factory=list)
@@ -243,6 +243,18 @@ def quadriceps_forces(knee: KneeModel, handles: Handles, suffix: str = "") -> li
             for q in knee.quadriceps]
 
 
+def tone_forces(knee: KneeModel, handles: Handles, suffix: str = "") -> list[FollowerForce]:
+    """The knee's muscle tone lines as follower forces on the tibia or patella towards the femur
+    (origins in the knee's own frame, as :func:`quadriceps_forces`)."""
+    femur = handles[FEMUR + suffix]
+    spec = knee.parts.body(FEMUR + suffix)
+    p0, r0 = np.asarray(spec.position), np.asarray(spec.rotation)
+    return [FollowerForce(f"tone{suffix}:{t.name}", handles[t.body],
+                          np.asarray(t.point, float),
+                          femur, r0.T @ (np.asarray(t.origin, float) - p0), t.force)
+            for t in knee.tone]
+
+
 def _without_contacts(parts: Parts) -> Parts:
     return Parts(bodies=parts.bodies, ligaments=parts.ligaments, bushings=parts.bushings)
 
@@ -297,6 +309,8 @@ def build_knee_system(knee: KneeModel, *, ligament_backend: str = "symbolic",
     quads = []
     if quadriceps and knee.quadriceps:
         quads = add_follower_forces(mbs, quadriceps_forces(knee, handles))
+    if knee.tone:
+        quads += add_follower_forces(mbs, tone_forces(knee, handles))
     for body, force in (loads or {}).items():
         mbs.AddLoad(eii.LoadForceVector(name=f"load:{body}", markerNumber=handles[body].marker,
                                         loadVector=[float(x) for x in force], bodyFixed=False))

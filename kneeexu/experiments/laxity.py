@@ -65,7 +65,8 @@ def laxity_parts(knee: KneeModel, l0: dict | None = None) -> Parts:
 
 def tibiofemoral_knee(knee: KneeModel, l0: dict | None = None) -> KneeModel:
     """``knee`` reduced to its tibiofemoral subsystem (:func:`laxity_parts`): no patella,
-    menisci or quadriceps; the knee the residual-loop tests simulate."""
+    menisci or quadriceps (muscle tone only on the tibia); the knee the residual-loop tests
+    simulate."""
     parts = laxity_parts(knee, l0)
     used = {c.contact for c in parts.contact_pairs}
     names = {g.name for g in parts.ligaments}
@@ -73,7 +74,8 @@ def tibiofemoral_knee(knee: KneeModel, l0: dict | None = None) -> KneeModel:
     return dataclasses.replace(
         knee, name=f"{knee.name} (tibiofemoral)", parts=parts,
         contacts=MappingProxyType({k: v for k, v in knee.contacts.items() if k in used}),
-        quadriceps=(), bundle_groups=MappingProxyType({b: ms for b, ms in groups.items() if ms}),
+        quadriceps=(), tone=tuple(t for t in knee.tone if t.body == TIBIA),
+        bundle_groups=MappingProxyType({b: ms for b, ms in groups.items() if ms}),
         wedges=MappingProxyType({}), patellofemoral_contact=None, patellar_element_areas=None,
         meniscus_joints=MappingProxyType({}), meniscal_contacts=MappingProxyType({}),
         tibia_carried=(TIBIA,),

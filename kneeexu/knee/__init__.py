@@ -6,8 +6,8 @@ the wedges and their joints, :mod:`.contacts` the contact pairs, :mod:`.describe
 from .describe import (DEFAULT_QUADRICEPS, LENHART_QUADRICEPS, SOURCE_BUNDLES, body_poses,
                        describe_knee, lenhart_bundle_report, ligament_lengths,
                        meniscus_joint_table, meniscus_markdown)
-from .model import KneeModel, QuadricepsLine
+from .model import KneeModel, QuadricepsLine, ToneLine
 
 __all__ = ["DEFAULT_QUADRICEPS", "LENHART_QUADRICEPS", "SOURCE_BUNDLES", "KneeModel",
-           "QuadricepsLine", "body_poses", "describe_knee", "lenhart_bundle_report",
+           "QuadricepsLine", "ToneLine", "body_poses", "describe_knee", "lenhart_bundle_report",
            "ligament_lengths", "meniscus_joint_table", "meniscus_markdown"]

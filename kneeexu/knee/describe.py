@@ -18,7 +18,8 @@ Bodies (all starting at the geometry's reference pose):
 Ligaments: each scenario bundle is one Blankevoort line between its two attachments
 (:mod:`kneeexu.knee.ligament_specs`).
 
-Quadriceps: one constant-force line per ``knee.quadriceps.lines`` entry (:mod:`.quadriceps`).
+Quadriceps: one constant-force line per ``knee.quadriceps.lines`` entry (:mod:`.quadriceps`);
+muscle tone (``knee.muscle_tone``, Lenhart knee): one per muscle (:mod:`.tone`).
 
 Units: mm, t, s, N. No Exudyn here. ``python -m kneeexu.knee <scenario.yaml>`` prints a summary.
 """
@@ -41,6 +42,7 @@ from .ligament_specs import bundle_specs, extra_strand_specs, resolver
 from .menisci import SIDES, joint_bushings, wedge_bodies
 from .model import KneeModel
 from .quadriceps import DEFAULT_QUADRICEPS, LENHART_QUADRICEPS, quadriceps_lines
+from .tone import tone_lines
 from ..parts import Parts, RigidBodySpec
 from ..units import DENSITY_BONE, DENSITY_MENISCUS
 
@@ -106,7 +108,8 @@ def _available_bundles(geometry: KneeGeometry) -> tuple[str, ...]:
 
 
 def _check_names(scenario, geometry: KneeGeometry) -> None:
-    """Refuse unknown bundle and quadriceps names before any expensive step."""
+    """Refuse unknown bundle and quadriceps names, and muscle tone on a knee without
+    smith2019's muscles, before any expensive step."""
     available = _available_bundles(geometry)
     for name in scenario.ligaments.bundles:
         if name not in available:
@@ -120,6 +123,11 @@ def _check_names(scenario, geometry: KneeGeometry) -> None:
         if line not in table:
             raise InputError(f"unknown quadriceps line '{line}'", key=f"knee.quadriceps.lines[{i}]",
                              expected="one of " + ", ".join(table))
+    if scenario.knee.muscle_tone.muscles and geometry.source != "lenhart2015":
+        raise InputError("muscle tone needs smith2019's muscle paths, which only the Lenhart "
+                         f"knee has (this knee: '{geometry.source}')",
+                         key="knee.muscle_tone.muscles",
+                         expected="geometry.knee: lenhart2015, or no muscle tone")
 
 
 def _reference_loads(model_parts, contacts, tibiofemoral, patellofemoral, meniscal) -> list[str]:
@@ -220,6 +228,8 @@ def describe_knee(scenario, geometry: KneeGeometry | None = None) -> KneeModel:
     notes.extend(extra_notes)
     quadriceps, q_notes = quadriceps_lines(scenario, geometry, smith)
     notes.extend(q_notes)
+    tone, tone_notes = tone_lines(scenario, geometry, smith)
+    notes.extend(tone_notes)
 
     parts = Parts(bodies=tuple(bodies.values()), ligaments=tuple(ligaments),
                       bushings=tuple(bushings), contact_pairs=tuple(contacts.pairs))
@@ -228,7 +238,7 @@ def describe_knee(scenario, geometry: KneeGeometry | None = None) -> KneeModel:
     wedge_names = {side: tuple(w.name for w in wb) for side, wb in wedges.items()}
     return KneeModel(
         name=scenario.name, source=geometry.source, parts=parts,
-        contacts=MappingProxyType(dict(contacts.objects)), quadriceps=quadriceps,
+        contacts=MappingProxyType(dict(contacts.objects)), quadriceps=quadriceps, tone=tone,
         flexion_axis=geometry.flexion_axis,
         bundle_groups=MappingProxyType({s.name: (s.name,) for s in ligaments}),
         wedges=MappingProxyType(wedge_names),

@@ -32,7 +32,7 @@ from ..contact.sdf import SignedDistanceField
 from ..errors import InputError
 from ..parts import Parts
 from .menisci import WedgeJoint
-from .model import KneeModel, QuadricepsLine
+from .model import KneeModel, QuadricepsLine, ToneLine
 
 LEFT_SUFFIX = "_l"
 MIRROR = np.array([1.0, 1.0, -1.0])  # the diagonal of S
@@ -144,7 +144,7 @@ def _joint(j, suffix):
                                body_b=mirrored_name(j.body_b, suffix), params=params)
 
 
-_KNOWN_FIELDS = {"name", "source", "parts", "contacts", "quadriceps", "flexion_axis",
+_KNOWN_FIELDS = {"name", "source", "parts", "contacts", "quadriceps", "tone", "flexion_axis",
                  "bundle_groups", "wedges", "patellofemoral_contact", "patellar_element_areas",
                  "tibiofemoral_contacts", "notes", "bundle_imaging_lengths", "meniscus_joints",
                  "meniscal_contacts", "tibia_carried", "bundle_report"}
@@ -185,6 +185,8 @@ def mirror_knee(knee: KneeModel, suffix: str = LEFT_SUFFIX) -> KneeModel:
         quadriceps=tuple(QuadricepsLine(q.name, tuple(mirror_points(q.point)),
                                         tuple(mirror_points(q.origin)), q.force)
                          for q in knee.quadriceps),
+        tone=tuple(ToneLine(t.name, n(t.body), tuple(mirror_points(t.point)),
+                            tuple(mirror_points(t.origin)), t.force) for t in knee.tone),
         flexion_axis=(tuple(map(float, mirror_points(point))),
                       tuple(map(float, mirror_axis(direction)))),
         bundle_groups=MappingProxyType({n(k): tuple(map(n, v))

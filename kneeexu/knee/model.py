@@ -28,12 +28,25 @@ class QuadricepsLine:
 
 
 @dataclass(frozen=True)
+class ToneLine:
+    """A muscle's constant tone: ``force`` [N] on ``body`` (tibia or patella) at ``point`` [mm,
+    its frame] pulling towards ``origin`` [mm, femur = global frame]."""
+
+    name: str
+    body: str
+    point: tuple
+    origin: tuple
+    force: float
+
+
+@dataclass(frozen=True)
 class KneeModel:
     name: str
     source: str  # "default" or "lenhart2015"
     parts: Parts
     contacts: MappingProxyType  # contact name (MeshContactPairSpec.contact) -> MeshContact
     quadriceps: tuple[QuadricepsLine, ...] = ()
+    tone: tuple[ToneLine, ...] = ()
     # Flexion: the tibia rotates by +angle about this axis (point [mm], unit direction), global.
     flexion_axis: tuple = ((0.0, 0.0, 0.0), (0.0, 0.0, -1.0))
     # Source bundle name (ACL_AM, sMCL_A, MA, AIML...) -> names of its ligament parts.

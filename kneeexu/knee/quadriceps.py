@@ -20,8 +20,9 @@ LENHART_QUADRICEPS = {"rectus_femoris": "recfem_r", "vastus_medialis": "vasmed_r
                       "vastus_lateralis": "vaslat_r", "vastus_intermedius": "vasint_r"}
 
 
-def _pose_in_femur(smith, body: str):
-    """(R, t) of smith2019 ``body``'s frame in femur_distal_r's (joints at default coordinates)."""
+def pose_in_femur(smith, body: str, values: dict[str, float] | None = None):
+    """(R, t) of smith2019 ``body``'s frame in femur_distal_r's, its joints' coordinates at
+    ``values`` (internal units) or their defaults."""
     from ..io.osim_joints import child_pose_in_parent_body
 
     known = {"femur_distal_r": (np.eye(3), np.zeros(3))}
@@ -33,7 +34,7 @@ def _pose_in_femur(smith, body: str):
             if (p in known) == (c in known):
                 continue
             try:
-                r, t = child_pose_in_parent_body(joint)
+                r, t = child_pose_in_parent_body(joint, values)
             except InputError:  # spline-driven joints elsewhere in the body are never needed
                 continue
             if p in known:
@@ -73,7 +74,7 @@ def quadriceps_lines(scenario, geometry, smith):
                 raise GeometryError(f"muscle {muscle.name} has no path point on the patella "
                                     "after one off it", file=smith.file)
             prev = pts[k - 1]
-            r, t = _pose_in_femur(smith, prev.body)
+            r, t = pose_in_femur(smith, prev.body)
             origin = r @ np.asarray(prev.location, float) + t
             point = np.asarray(pts[k].location, float)
             wraps = (f", ignoring its wrap over {', '.join(muscle.path.wraps)}"

@@ -147,10 +147,25 @@ class Quadriceps:
 
 
 @dataclass(frozen=True)
+class MuscleTone:
+    """Constant tone of the knee-crossing muscles of smith2019.osim (Lenhart knee): muscle name
+    -> share of its maximum isometric force. Each pulls along a straight line from its last path
+    point off the shank (or patella) to the first on it, read with the hip and ankle at the
+    given angles; wraps are left out. Quadriceps muscles pull on the patella beside the
+    ``quadriceps`` lines, the others on the tibia. Empty (or every share 0): off, the source's
+    knee."""
+
+    muscles: dict[str, float] = field(default_factory=lambda: MappingProxyType({}))
+    hip_flexion: float = field(default=0.0, metadata=_q("rad"))
+    ankle_flexion: float = field(default=0.0, metadata=_q("rad"))
+
+
+@dataclass(frozen=True)
 class Knee:
     menisci: dict[str, Meniscus] = field(default_factory=lambda: MappingProxyType(
         {"medial": Meniscus(), "lateral": Meniscus()}))
     quadriceps: Quadriceps = field(default_factory=Quadriceps)
+    muscle_tone: MuscleTone = field(default_factory=MuscleTone)
     meniscus_contact: Optional[ContactLaw] = None  # default: the source's 19 / 3.37 / 0.1
     # "patch" (the source's Adams way: one force per wedge from its deepest point) or a smooth
     # per-point sum ("element" / "elastic_foundation"), which keeps Newton's residual

@@ -66,6 +66,19 @@ def test_a_side_the_body_has_no_knee_for_is_refused(two_knees):
         attach_knee(bp, model, knee, "x")
 
 
+def test_a_knee_with_muscle_tone_is_refused_in_the_body(two_knees):
+    """The body's own muscles cross its knee: tone lines held at a fixed hip would pull twice."""
+    import dataclasses
+
+    from kneeexu.knee.model import ToneLine
+
+    model, knee, bp, _, _ = two_knees
+    toned = dataclasses.replace(knee, tone=(ToneLine("semimem_r", "tibia", (0, 0, 0),
+                                                     (0, 100, 0), 10.0),))
+    with pytest.raises(InputError, match=r"knee\.muscle_tone\.muscles"):
+        attach_knee(bp, model, toned, "r")
+
+
 def test_the_quadriceps_pull_the_knee_parts_patella(two_knees):
     # The body's muscles come from lenhart2015 (shared data): its quadriceps' patella points
     # go onto the right knee part's patella, each where it sat in the build pose; the other
