@@ -251,8 +251,15 @@ def tone_forces(knee: KneeModel, handles: Handles, suffix: str = "") -> list[Fol
     p0, r0 = np.asarray(spec.position), np.asarray(spec.rotation)
     return [FollowerForce(f"tone{suffix}:{t.name}", handles[t.body],
                           np.asarray(t.point, float),
-                          femur, r0.T @ (np.asarray(t.origin, float) - p0), t.force)
+                          femur, r0.T @ (np.asarray(t.origin, float) - p0), t.force,
+                          law=None if t.muscle is None else _at_length(t.muscle, t.path_rest))
             for t in knee.tone]
+
+
+def _at_length(muscle, rest: float):
+    def law(span: float) -> float:
+        return muscle.force(rest + span)
+    return law
 
 
 def _without_contacts(parts: Parts) -> Parts:

@@ -32,7 +32,7 @@ from ..contact.sdf import SignedDistanceField
 from ..errors import InputError
 from ..parts import Parts
 from .menisci import WedgeJoint
-from .model import KneeModel, QuadricepsLine, ToneLine
+from .model import KneeModel, QuadricepsLine
 
 LEFT_SUFFIX = "_l"
 MIRROR = np.array([1.0, 1.0, -1.0])  # the diagonal of S
@@ -185,8 +185,9 @@ def mirror_knee(knee: KneeModel, suffix: str = LEFT_SUFFIX) -> KneeModel:
         quadriceps=tuple(QuadricepsLine(q.name, tuple(mirror_points(q.point)),
                                         tuple(mirror_points(q.origin)), q.force)
                          for q in knee.quadriceps),
-        tone=tuple(ToneLine(t.name, n(t.body), tuple(mirror_points(t.point)),
-                            tuple(mirror_points(t.origin)), t.force) for t in knee.tone),
+        tone=tuple(dataclasses.replace(t, body=n(t.body), point=tuple(mirror_points(t.point)),
+                                       origin=tuple(mirror_points(t.origin)))
+                   for t in knee.tone),
         flexion_axis=(tuple(map(float, mirror_points(point))),
                       tuple(map(float, mirror_axis(direction)))),
         bundle_groups=MappingProxyType({n(k): tuple(map(n, v))

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
@@ -29,14 +30,19 @@ class QuadricepsLine:
 
 @dataclass(frozen=True)
 class ToneLine:
-    """A muscle's constant tone: ``force`` [N] on ``body`` (tibia or patella) at ``point`` [mm,
-    its frame] pulling towards ``origin`` [mm, femur = global frame]."""
+    """A muscle's tone on ``body`` (tibia or patella) at ``point`` [mm, its frame] pulling
+    towards ``origin`` [mm, femur = global frame]: ``force`` [N], or, with ``muscle``
+    (:class:`kneeexu.tissues.hill_rigid_tendon.HillMuscle`), its force at the muscle–tendon
+    length ``path_rest`` [mm, the path off this line] + the line's length; ``force`` is then
+    the value at the reading pose."""
 
     name: str
     body: str
     point: tuple
     origin: tuple
     force: float
+    muscle: Any = None
+    path_rest: float = 0.0
 
 
 @dataclass(frozen=True)

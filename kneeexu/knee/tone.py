@@ -1,4 +1,4 @@
-"""Muscle tone on the knee: the knee-crossing muscles of smith2019.osim as constant-force lines
+"""Muscle tone on the knee: the knee-crossing muscles of smith2019.osim as force lines
 (``knee.muscle_tone``), the way jam-resources simulates its subject's dynamic-MRI experiment
 (every muscle at 2 % activation, the hip flexed 20°). A relaxed leg is not silent, and a knee
 driven with its quadriceps tone alone is pulled forward and into internal rotation by its
@@ -9,6 +9,11 @@ the tibia here) or the patella towards the point before it, read with smith2019'
 their defaults except the hip and ankle flexion the scenario gives. Wraps are left out: the
 lines are straight, so a muscle wrapping over the condyles pulls along its chord.
 
+Each pulls with its share of its maximum force (law ``constant``), or with the share as its
+activation at its current muscle–tendon length, passive force added (``hill_rigid_tendon``,
+:mod:`kneeexu.tissues.hill_rigid_tendon`): the rest of its path (off the line) keeps the length
+it has at the reading pose, the line's own length changes as the knee moves.
+
 Units: mm, N. No Exudyn here.
 """
 
@@ -17,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
+from ..tissues.hill_rigid_tendon import HillMuscle
 from .model import ToneLine
 from .quadriceps import pose_in_femur
 
@@ -40,8 +46,18 @@ def knee_crossing_muscles(smith) -> tuple[str, ...]:
     return tuple(out)
 
 
-def _line(smith, name: str, values: dict) -> tuple[str, np.ndarray, np.ndarray, float]:
-    """(knee body, point [mm, its frame], origin [mm, femur frame], max force [N])."""
+def _path_length(smith, muscle, values: dict) -> float:
+    """The muscle's path length [mm] through its points (straight, no wraps)."""
+    pts = []
+    for p in muscle.path.points:
+        r, t = pose_in_femur(smith, p.body, values)
+        pts.append(r @ np.asarray(p.location, float) + t)
+    return float(np.linalg.norm(np.diff(np.asarray(pts), axis=0), axis=1).sum())
+
+
+def _line(smith, name: str, values: dict) -> tuple[str, np.ndarray, np.ndarray, float, float]:
+    """(knee body, point [mm, its frame], origin [mm, femur frame], the line's length and the
+    path's length off it [mm]) at the reading pose."""
     muscle = smith.muscle(name)
     distal = set(SHANK_BODIES) | {PATELLA_BODY}
     pts = muscle.path.points
@@ -59,8 +75,12 @@ def _line(smith, name: str, values: dict) -> tuple[str, np.ndarray, np.ndarray, 
     # The point in the knee body's frame (smith2019's patella_r / tibia_proximal_r frames are
     # the Lenhart knee's patella and tibia frames), both bodies at their default pose.
     rk, tk = pose_in_femur(smith, target, values)
-    point = rk.T @ (rb @ np.asarray(pts[k].location, float) + tb - tk)
-    return body, point, origin, float(muscle.max_isometric_force)
+    on_body = rb @ np.asarray(pts[k].location, float) + tb
+    point = rk.T @ (on_body - tk)
+    # Points proximal of the line ride with the femur, those distal with the knee body: the
+    # rest of the path keeps its length.
+    span = float(np.linalg.norm(origin - on_body))
+    return body, point, origin, span, _path_length(smith, muscle, values) - span
 
 
 def tone_lines(scenario, geometry, smith) -> tuple[tuple[ToneLine, ...], list[str]]:
@@ -86,10 +106,20 @@ def tone_lines(scenario, geometry, smith) -> tuple[tuple[ToneLine, ...], list[st
                              got=share)
         if share == 0.0:  # off: an extending scenario's way to take a muscle out
             continue
-        body, point, origin, fmax = _line(smith, name, values)
+        body, point, origin, span, rest = _line(smith, name, values)
+        m = smith.muscle(name)
+        fmax = float(m.max_isometric_force)
+        hill = None
+        force = share * fmax
+        if tone.law == "hill_rigid_tendon":
+            hill = HillMuscle(fmax, m.optimal_fiber_length, m.tendon_slack_length,
+                              m.pennation_angle_at_optimal, share)
+            force = hill.force(rest + span)
         lines.append(ToneLine(name, body, tuple(map(float, point)), tuple(map(float, origin)),
-                              share * fmax))
-        notes.append(f"tone {name}: {share * fmax:.1f} N ({share:g} of {fmax:.0f} N) on the "
-                     f"{body}, a straight line (hip {np.degrees(tone.hip_flexion):g}°, ankle "
+                              force, hill, rest))
+        law = ("constant" if hill is None else
+               f"Hill, rigid tendon: {force:.1f} N at the reading pose")
+        notes.append(f"tone {name}: {share:g} of {fmax:.0f} N on the {body} ({law}), a "
+                     f"straight line (hip {np.degrees(tone.hip_flexion):g}°, ankle "
                      f"{np.degrees(tone.ankle_flexion):g}°)")
     return tuple(lines), notes

@@ -31,6 +31,9 @@ class FollowerForce:
     origin: np.ndarray
     force: float
     load: Any = None
+    # Magnitude as a function of the line's current length [mm -> N] (a muscle at its
+    # length); None: ``force``.
+    law: Any = None
 
 
 def add_follower_forces(mbs, forces: list[FollowerForce]) -> list[FollowerForce]:
@@ -48,4 +51,6 @@ def update_follower_forces(mbs, forces: list[FollowerForce], scale: float = 1.0)
         (p, r), _ = body_state(mbs, f.on)
         (q, s), _ = body_state(mbs, f.towards)
         d = (q + s @ f.origin) - (p + r @ f.point)
-        mbs.SetLoadParameter(f.load, "loadVector", (scale * f.force / np.linalg.norm(d)) * d)
+        length = np.linalg.norm(d)
+        force = f.force if f.law is None else f.law(length)
+        mbs.SetLoadParameter(f.load, "loadVector", (scale * force / length) * d)

@@ -156,6 +156,10 @@ class MuscleTone:
     knee."""
 
     muscles: dict[str, float] = field(default_factory=lambda: MappingProxyType({}))
+    # "constant": share x maximum force; "hill_rigid_tendon": the share as activation, the
+    # force at each muscle's current length, passive force added (kneeexu.tissues.
+    # hill_rigid_tendon).
+    law: Literal["constant", "hill_rigid_tendon"] = "constant"
     hip_flexion: float = field(default=0.0, metadata=_q("rad"))
     ankle_flexion: float = field(default=0.0, metadata=_q("rad"))
 

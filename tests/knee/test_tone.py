@@ -29,9 +29,9 @@ def smith(jam_knee):
     return read_smith2019(jam_knee)
 
 
-def _scenario(muscles, hip="0 deg", ankle="0 deg", path=LENHART):
+def _scenario(muscles, hip="0 deg", ankle="0 deg", path=LENHART, law="constant"):
     return scenario.load(path, overrides={"knee": {"muscle_tone": {
-        "muscles": muscles, "hip_flexion": hip, "ankle_flexion": ankle}}})
+        "muscles": muscles, "hip_flexion": hip, "ankle_flexion": ankle, "law": law}}})
 
 
 def _lines(smith, muscles, **kw):
@@ -96,6 +96,30 @@ def test_the_ankle_moves_the_gastrocnemius_insertion_about_the_ankle(smith):
     np.testing.assert_allclose(at0["gasmed_r"].origin, at20["gasmed_r"].origin, atol=1e-12)
 
 
+def test_a_hill_muscle_pulls_at_its_whole_paths_length(smith):
+    """The line plus the rest of the path is the muscle's polyline through all its points;
+    a hamstring stretched by the hip and the straight knee adds passive force to its 2 %."""
+    muscles = {"semiten_r": 0.02, "vaslat_r": 0.02}
+    by, _ = _lines(smith, muscles, hip="20 deg", law="hill_rigid_tendon")
+    values = {"hip_flex_r": np.radians(20.0), "ankle_flex_r": 0.0}
+    for name, line in by.items():
+        m = smith.muscle(name)
+        pts = [pose_in_femur(smith, p.body, values)[0] @ p.location
+               + pose_in_femur(smith, p.body, values)[1] for p in m.path.points]
+        total = np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()
+        assert line.force == pytest.approx(line.muscle.force(total), rel=1e-12)
+        assert line.muscle.activation == 0.02
+        assert line.muscle.max_force == m.max_isometric_force
+    l_norm = by["semiten_r"].muscle.fiber(line_length(by["semiten_r"], smith, values))[0]
+    assert l_norm > 1.0 and by["semiten_r"].force > 0.02 * 302.0  # stretched: passive force
+
+
+def line_length(line, smith, values):
+    """The muscle–tendon length of ``line`` at the reading pose [mm]."""
+    r, t = pose_in_femur(smith, "tibia_proximal_r", values)
+    return line.path_rest + np.linalg.norm(np.subtract(line.origin, r @ line.point + t))
+
+
 def test_a_share_of_zero_takes_the_muscle_out(smith):
     by, notes = _lines(smith, {"semimem_r": 0.0, "bflh_r": 0.02})
     assert set(by) == {"bflh_r"} and len(notes) == 1
@@ -132,7 +156,7 @@ def test_the_builder_pulls_along_each_line_and_the_mirror_reflects_it(smith, jam
     from kneeexu.experiments.knee_system import build_knee_system
     from kneeexu.mbs.follower import update_follower_forces
 
-    sc = _scenario({"semimem_r": 0.02, "gaslat_r": 0.02})
+    sc = _scenario({"semimem_r": 0.02, "gaslat_r": 0.02}, law="hill_rigid_tendon")
     knee = describe_knee(sc, lenhart2015(data_dir=jam_knee))
     system = build_knee_system(knee, gravity=False)
     tone = {f.name: f for f in system.quadriceps if f.name.startswith("tone:")}
@@ -144,10 +168,14 @@ def test_the_builder_pulls_along_each_line_and_the_mirror_reflects_it(smith, jam
                                                         "loadVector"))
         start = np.asarray(tibia.position) + np.asarray(tibia.rotation) @ line.point
         direction = np.subtract(line.origin, start)
-        np.testing.assert_allclose(vector, 0.5 * line.force * direction
-                                   / np.linalg.norm(direction), rtol=1e-9, atol=1e-12)
+        span = np.linalg.norm(direction)
+        force = line.muscle.force(line.path_rest + span)  # at the line's current length
+        assert force == pytest.approx(line.force, rel=1e-9)  # the build pose: the reading pose
+        np.testing.assert_allclose(vector, 0.5 * force * direction / span, rtol=1e-9,
+                                   atol=1e-12)
     left = mirror_knee(dataclasses.replace(knee), "_l")
     s = np.diag([1.0, 1.0, -1.0])
     for t, m in zip(knee.tone, left.tone, strict=True):
-        assert (m.name, m.body, m.force) == (t.name, "tibia_l", t.force)
+        assert (m.name, m.body, m.force, m.muscle, m.path_rest) == (
+            t.name, "tibia_l", t.force, t.muscle, t.path_rest)
         np.testing.assert_allclose(m.origin, s @ np.asarray(t.origin), atol=1e-12)
