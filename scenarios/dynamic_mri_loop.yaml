@@ -14,6 +14,22 @@ description: >-
 # rotation (+10 -> -10 deg in 20 ms) and fail at t = 1.0-1.5 s (measured).
 ligaments:
   l0_rule: smith2019
+# The relaxed leg's tone in place of the source's quadriceps tone (4 x 7.5 N): every
+# knee-crossing muscle of smith2019.osim at 2 % activation, the hip flexed 20 deg, as
+# jam-resources simulates this subject's passive condition ("all muscles to 2% activation to
+# represent passive state", with muscle physiology; exampleValidationHealthyKnee.m); the ankle
+# as the .mot holds it. Each at its current length with its passive force (Thelen 2003 curves,
+# rigid tendon, straight lines without wraps: kneeexu/knee/tone.py). The loaded conditions
+# keep the same tone; the flexion driver carries their load (docs/knee_passive_envelope.md).
+knee:
+  quadriceps: {force_per_line: 0 N}
+  muscle_tone:
+    law: hill_rigid_tendon
+    hip_flexion: 20 deg
+    ankle_flexion: -20 deg
+    muscles: {recfem_r: 0.02, vasmed_r: 0.02, vaslat_r: 0.02, vasint_r: 0.02,
+              bflh_r: 0.02, bfsh_r: 0.02, semimem_r: 0.02, semiten_r: 0.02,
+              grac_r: 0.02, sart_r: 0.02, tfl_r: 0.02, gaslat_r: 0.02, gasmed_r: 0.02}
 experiment:
   kind: dynamic_mri
   conditions: [passive, inertia, elastic]
