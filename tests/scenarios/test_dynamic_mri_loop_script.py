@@ -86,3 +86,16 @@ def test_the_validation_before_fitting_scores_each_channel_against_the_mri(tmp_p
         assert r["bias"] == pytest.approx(np.mean((model - measured)[ok]), abs=1e-6)
     assert "| tibia_internal_rotation |" in (run / "validation.md").read_text()
     assert (run / "passive" / "kinematics_vs_measured.png").stat().st_size > 0
+
+
+def test_the_relaxed_legs_tone_keeps_the_passive_rotation_error_down(tmp_path, jam_knee):
+    """The shipped validation, the whole knee, the passive cycle's first half (frames 1.45 to
+    2.4 s): tibial internal rotation 7.35° RMS measured with the relaxed leg's tone, 14.36°
+    with the source's quadriceps tone alone (docs/knee_passive_envelope.md)."""
+    script = load_script("dynamic_mri_loop")
+    short = {"experiment": {"conditions": ["passive"], "end_time": "2.4 s",
+                            "loop": {"channels": ["tibia_internal_rotation"]}}}
+    run = script.main(PROJECT_ROOT / "scenarios" / "dynamic_mri_validation.yaml", run="tone",
+                      overrides=short, root=tmp_path, progress=lambda _m: None)
+    rows = json.loads((run / "validation.json").read_text())["passive"]["channels"]
+    assert rows["tibia_internal_rotation"]["rms"] < 8.5
