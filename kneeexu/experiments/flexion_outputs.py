@@ -223,6 +223,11 @@ def collect(run) -> FlexionOutputs:
     for name, h in handles.ligaments.items():
         ch.append(Channel(f"{name}_length", "mm", _rows(data[f"{name}/length"], n)[:, 0]))
         ch.append(Channel(f"{name}_force", "N", _rows(data[f"{name}/force"], n)[:, 0]))
+    # Quadriceps and muscle tone lines, as applied (quadriceps:<line>, tone:<muscle>).
+    for name in handles.of_kind("load"):
+        if f"{name}/force" in data:
+            ch.append(Channel(f"{name.replace(':', '_')}_force", "N",
+                              np.linalg.norm(_rows(data[f"{name}/force"], n), axis=1)))
 
     maps = []
     if run.pressure is not None and len(run.pressure[0]):

@@ -25,7 +25,8 @@ from exudyn import itemInterface as eii
 from ..mbs import DEFAULT_GRAVITY, Handles, assemble_system, build
 from ..mbs.bodies import body_state
 from ..mbs.drivers import FlexionDriverHandle, add_driver_sensors, add_flexion_driver
-from ..mbs.follower import FollowerForce, add_follower_forces, update_follower_forces
+from ..mbs.follower import (FollowerForce, add_follower_forces, add_follower_sensors,
+                            update_follower_forces)
 from ..errors import InputError
 from ..knee.describe import ligament_lengths
 from ..knee.model import KneeModel
@@ -318,6 +319,7 @@ def build_knee_system(knee: KneeModel, *, ligament_backend: str = "symbolic",
         quads = add_follower_forces(mbs, quadriceps_forces(knee, handles))
     if knee.tone:
         quads += add_follower_forces(mbs, tone_forces(knee, handles))
+    add_follower_sensors(mbs, handles, quads)
     for body, force in (loads or {}).items():
         mbs.AddLoad(eii.LoadForceVector(name=f"load:{body}", markerNumber=handles[body].marker,
                                         loadVector=[float(x) for x in force], bodyFixed=False))

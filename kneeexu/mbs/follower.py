@@ -1,5 +1,6 @@
-"""Constant-magnitude forces along a line between two bodies: the quadriceps tone that holds
-the patella (a point on the patella pulled towards an origin on the femur).
+"""Forces along a line between two bodies: the quadriceps tone that holds the patella (a point
+on the patella pulled towards an origin on the femur) and the muscle tone on the knee, of a
+constant magnitude or one that follows the line's length.
 
 The direction follows both bodies: it is recomputed before every step from the converged pose
 at the start of the step and held during the step — a one-step lag of a small (7.5 N) force
@@ -16,7 +17,7 @@ import numpy as np
 from exudyn import itemInterface as eii
 
 from .bodies import body_state
-from .handles import BodyHandle
+from .handles import BodyHandle, LoadHandle
 
 
 @dataclass
@@ -43,6 +44,15 @@ def add_follower_forces(mbs, forces: list[FollowerForce]) -> list[FollowerForce]
         f.load = mbs.AddLoad(eii.LoadForceVector(name=f"follower:{f.name}", markerNumber=m,
                                                  loadVector=[0.0, 0.0, 0.0], bodyFixed=False))
     return forces
+
+
+def add_follower_sensors(mbs, handles, forces: list[FollowerForce]) -> None:
+    """A :class:`~kneeexu.mbs.handles.LoadHandle` per force in ``handles``, its sensor
+    ``force`` recording the applied vector [N]."""
+    for f in forces:
+        h = handles.add(LoadHandle(f.name, f.load))
+        h.sensors["force"] = mbs.AddSensor(eii.SensorLoad(loadNumber=f.load, storeInternal=True,
+                                                          writeToFile=False))
 
 
 def update_follower_forces(mbs, forces: list[FollowerForce], scale: float = 1.0) -> None:

@@ -96,7 +96,18 @@ class JointHandle:
     kind = "joint"
 
 
-Handle = BodyHandle | LigamentHandle | BushingHandle | ContactHandle | JointHandle
+@dataclass
+class LoadHandle:
+    """A load the experiment sets between steps (a muscle's tone, a quadriceps line): its
+    ``load`` number; sensor ``force`` records the applied vector [N, global]."""
+
+    name: str
+    load: Any
+    sensors: dict[str, Any] = field(default_factory=dict)
+    kind = "load"
+
+
+Handle = BodyHandle | LigamentHandle | BushingHandle | ContactHandle | JointHandle | LoadHandle
 
 
 @dataclass(frozen=True)

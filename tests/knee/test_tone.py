@@ -173,6 +173,7 @@ def test_the_builder_pulls_along_each_line_and_the_mirror_reflects_it(smith, jam
         assert force == pytest.approx(line.force, rel=1e-9)  # the build pose: the reading pose
         np.testing.assert_allclose(vector, 0.5 * force * direction / span, rtol=1e-9,
                                    atol=1e-12)
+    assert {"tone:semimem_r", "tone:gaslat_r"} <= set(system.handles.of_kind("load"))
     left = mirror_knee(dataclasses.replace(knee), "_l")
     s = np.diag([1.0, 1.0, -1.0])
     for t, m in zip(knee.tone, left.tone, strict=True):

@@ -39,6 +39,9 @@ def test_script_writes_outputs(name, tmp_path, request):
     assert table["tibia_flexion"][0] == "deg" and table["tibia_anterior"][0] == "mm"
     assert table["ACL_AM_length"][0] == "mm" and table["PT_2_force"][0] == "N"
     assert table["patellofemoral_force"][1][-1] > 1.0
+    # The quadriceps lines as applied: ramped in over the settle, then the source's 7.5 N.
+    unit, quad = table["quadriceps_vastus_medialis_force"]
+    assert unit == "N" and quad[0] < 1.0 and quad[-1] == pytest.approx(7.5, rel=1e-9)
     arrays = np.load(run / "passive_flexion_arrays.npz")
     units = json.loads(str(arrays["__units__"]))
     assert units["patellar_pressure"] == "MPa" and units["wedge_positions_medial"] == "mm"
