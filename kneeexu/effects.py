@@ -157,6 +157,12 @@ def _quadriceps_tone(scenario, v):
     return {"knee": knee}
 
 
+def _flexor_tone(scenario, v):
+    shares = {m: s * v["scale"] for m, s in scenario.knee.muscle_tone.muscles.items()
+              if m not in LENHART_QUADRICEPS.values()}
+    return {"knee": {"muscle_tone": {"muscles": shares}}} if shares else {}
+
+
 def _cartilage_thickness(scenario, v):
     return {"geometry": {"femoral_cartilage_thickness": v["thickness"]}}
 
@@ -246,6 +252,11 @@ def _declare() -> dict[str, Effect]:
                (Parameter("scale", "1", 0.3, 3.0, 1.0),), _contact_stiffness),
         Effect("quadriceps_tone", "quadriceps tone per line, scaled",
                (Parameter("scale", "1", 0.0, 5.0, 1.0),), _quadriceps_tone),
+        # The relaxed leg's tone is assumed, not measured (knee.muscle_tone): how much the
+        # hamstrings, gracilis, sartorius, TFL and gastrocnemii pull against the quadriceps.
+        Effect("flexor_tone", "muscle tone of the knee's flexors (knee.muscle_tone, every "
+               "muscle but the quadriceps), scaled",
+               (Parameter("scale", "1", 0.0, 5.0, 1.0),), _flexor_tone),
         # Neutral 2 mm: the Lenhart knee's default (scenario geometry.femoral_cartilage_thickness).
         Effect("femoral_cartilage_thickness",
                "femoral cartilage thickness built on the subchondral bone (Lenhart knee)",

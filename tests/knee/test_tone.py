@@ -152,6 +152,19 @@ def test_the_quadriceps_tone_effect_scales_both_ways_of_giving_it(smith):
         {"vaslat_r": 0.04, "semimem_r": 0.02})
 
 
+def test_the_flexor_tone_effect_scales_every_muscle_but_the_quadriceps():
+    sc = _scenario({"vaslat_r": 0.02, "semimem_r": 0.02, "gasmed_r": 0.01})
+    ov = effects.get("flexor_tone").overrides(sc, {"scale": 3.0})
+    assert ov == {"knee": {"muscle_tone": {"muscles": {"semimem_r": pytest.approx(0.06),
+                                                       "gasmed_r": pytest.approx(0.03)}}}}
+    scaled = scenario.load(LENHART, overrides=effects._merge(
+        {"knee": {"muscle_tone": {"muscles": {"vaslat_r": 0.02, "semimem_r": 0.02,
+                                              "gasmed_r": 0.01}}}}, ov))
+    assert dict(scaled.knee.muscle_tone.muscles) == pytest.approx(
+        {"vaslat_r": 0.02, "semimem_r": 0.06, "gasmed_r": 0.03})
+    assert effects.get("flexor_tone").overrides(scenario.load(LENHART), {"scale": 3.0}) == {}
+
+
 def test_the_builder_pulls_along_each_line_and_the_mirror_reflects_it(smith, jam_knee):
     from kneeexu.experiments.knee_system import build_knee_system
     from kneeexu.mbs.follower import update_follower_forces
