@@ -165,6 +165,15 @@ def test_the_flexor_tone_effect_scales_every_muscle_but_the_quadriceps():
     assert effects.get("flexor_tone").overrides(scenario.load(LENHART), {"scale": 3.0}) == {}
 
 
+@pytest.mark.parametrize("name", ["quadriceps_tone", "flexor_tone"])
+def test_the_tone_effects_are_neutral_on_the_toned_mri_scenario(name):
+    path = PROJECT_ROOT / "scenarios" / "dynamic_mri_loop.yaml"
+    base = scenario.load(path)
+    assert base.knee.muscle_tone.muscles  # the scenario has the tone these effects scale
+    ov = effects.get(name).overrides(base)
+    assert scenario.to_plain(scenario.load(path, overrides=ov)) == scenario.to_plain(base)
+
+
 def test_the_builder_pulls_along_each_line_and_the_mirror_reflects_it(smith, jam_knee):
     from kneeexu.experiments.knee_system import build_knee_system
     from kneeexu.mbs.follower import update_follower_forces
