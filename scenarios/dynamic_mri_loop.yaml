@@ -43,7 +43,7 @@ experiment:
     # the measured frames are the model's own bodies (same MRI), so a constant offset of every
     # coordinate would only absorb what the loop should explain.
     candidates: [prestrain_cruciates, prestrain_collaterals, prestrain_patellar_tendon,
-                 prestrain_retinacula, contact_stiffness, quadriceps_tone,
+                 prestrain_retinacula, contact_stiffness, quadriceps_tone, flexor_tone,
                  femoral_cartilage_thickness, capsule_and_corners, shank_rotation_restraint,
                  tibial_load, clock_offset]
     channels: [tibia_adduction, tibia_internal_rotation, tibia_lateral, tibia_anterior,
