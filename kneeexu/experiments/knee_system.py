@@ -281,7 +281,9 @@ def build_knee_system(knee: KneeModel, *, ligament_backend: str = "symbolic",
     flexion: prescribed knee flexion angle(t) [rad] (None: the tibia is free in 6 DOF).
     contacts_enabled=False leaves every contact out (benchmark split). loads: constant global
     forces [N] at bodies' reference points, by body name (tests). load_ramp(t) in [0, 1]
-    scales gravity and the quadriceps tone (default: fully on from the start).
+    scales gravity, the quadriceps tone and the knee's muscle tone (default: fully on from the
+    start). quadriceps=False leaves the quadriceps lines out; the muscle tone
+    (``knee.tone``) is applied whenever the knee has it.
     settle_damping [N·s/mm]: a translational damper to ground on every moving body (zero
     stiffness), for settling; :meth:`KneeSystem.set_settle_damping` changes or removes it.
     external_loads: :class:`ExternalLoad` s, forces (or torques) in their body's frame that

@@ -148,12 +148,12 @@ class Quadriceps:
 
 @dataclass(frozen=True)
 class MuscleTone:
-    """Constant tone of the knee-crossing muscles of smith2019.osim (Lenhart knee): muscle name
-    -> share of its maximum isometric force. Each pulls along a straight line from its last path
-    point off the shank (or patella) to the first on it, read with the hip and ankle at the
-    given angles; wraps are left out. Quadriceps muscles pull on the patella beside the
-    ``quadriceps`` lines, the others on the tibia. Empty (or every share 0): off, the source's
-    knee."""
+    """Tone of the knee-crossing muscles of smith2019.osim (Lenhart knee): muscle name -> share
+    (of its maximum isometric force, or its activation under the Hill law). Each pulls along a
+    straight line from its last path point off the shank (or patella) to the first on it, read
+    with the hip and ankle at the given angles; wraps are left out. Quadriceps muscles pull on
+    the patella beside the ``quadriceps`` lines, the others on the tibia. Empty (or every share
+    0): off, the source's knee (kneeexu.knee.tone)."""
 
     muscles: dict[str, float] = field(default_factory=lambda: MappingProxyType({}))
     # "constant": share x maximum force; "hill_rigid_tendon": the share as activation, the
