@@ -39,6 +39,12 @@ def _lines(smith, muscles, **kw):
     return {t.name: t for t in lines}, notes
 
 
+def _tibial_mt_length(line, smith, values):
+    """The muscle–tendon length [mm] of a tibial ``line`` at the reading pose."""
+    r, t = pose_in_femur(smith, "tibia_proximal_r", values)
+    return line.path_rest + np.linalg.norm(np.subtract(line.origin, r @ line.point + t))
+
+
 def test_smith2019_has_thirteen_knee_crossing_muscles(smith):
     assert sorted(knee_crossing_muscles(smith)) == sorted(ALL13)
 
@@ -110,14 +116,8 @@ def test_a_hill_muscle_pulls_at_its_whole_paths_length(smith):
         assert line.force == pytest.approx(line.muscle.force(total), rel=1e-12)
         assert line.muscle.activation == 0.02
         assert line.muscle.max_force == m.max_isometric_force
-    l_norm = by["semiten_r"].muscle.fiber(line_length(by["semiten_r"], smith, values))[0]
+    l_norm = by["semiten_r"].muscle.fiber(_tibial_mt_length(by["semiten_r"], smith, values))[0]
     assert l_norm > 1.0 and by["semiten_r"].force > 0.02 * 302.0  # stretched: passive force
-
-
-def line_length(line, smith, values):
-    """The muscle–tendon length of ``line`` at the reading pose [mm]."""
-    r, t = pose_in_femur(smith, "tibia_proximal_r", values)
-    return line.path_rest + np.linalg.norm(np.subtract(line.origin, r @ line.point + t))
 
 
 def test_a_share_of_zero_takes_the_muscle_out(smith):
