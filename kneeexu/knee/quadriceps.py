@@ -10,44 +10,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import GeometryError, InputError
+from ..errors import GeometryError
 from .model import QuadricepsLine
+from .muscle_paths import crossing_line
 
 # Scenario quadriceps line -> default-knee landmark / smith2019 muscle.
 DEFAULT_QUADRICEPS = {"rectus_femoris": "quad_RF", "vastus_medialis": "quad_VM",
                       "vastus_lateralis": "quad_VL", "vastus_intermedius": "quad_VI"}
 LENHART_QUADRICEPS = {"rectus_femoris": "recfem_r", "vastus_medialis": "vasmed_r",
                       "vastus_lateralis": "vaslat_r", "vastus_intermedius": "vasint_r"}
-
-
-def pose_in_femur(smith, body: str, values: dict[str, float] | None = None):
-    """(R, t) of smith2019 ``body``'s frame in femur_distal_r's, its joints' coordinates at
-    ``values`` (internal units) or their defaults."""
-    from ..io.osim_joints import child_pose_in_parent_body
-
-    known = {"femur_distal_r": (np.eye(3), np.zeros(3))}
-    changed = True
-    while body not in known and changed:
-        changed = False
-        for joint in smith.joints.values():
-            p, c = joint.parent.body, joint.child.body
-            if (p in known) == (c in known):
-                continue
-            try:
-                r, t = child_pose_in_parent_body(joint, values)
-            except InputError:  # spline-driven joints elsewhere in the body are never needed
-                continue
-            if p in known:
-                rp, tp = known[p]
-                known[c] = (rp @ r, rp @ t + tp)
-            else:
-                rc, tc = known[c]
-                # parent in child: (rᵀ, −rᵀt), then into the femur frame
-                known[p] = (rc @ r.T, tc - rc @ r.T @ t)
-            changed = True
-    if body not in known:
-        raise GeometryError(f"no joint chain from femur_distal_r to '{body}'", file=smith.file)
-    return known[body]
 
 
 def quadriceps_lines(scenario, geometry, smith):
@@ -68,19 +39,16 @@ def quadriceps_lines(scenario, geometry, smith):
             notes.append(f"quadriceps {line}: landmark {lm.name}")
         else:
             muscle = smith.muscle(table[line])
-            pts = muscle.path.points
-            k = next((j for j, p in enumerate(pts) if p.body == "patella_r" and j > 0), None)
-            if k is None or pts[k - 1].body == "patella_r":
+            cl = crossing_line(smith, muscle)
+            if cl is None or cl.body != "patella":
                 raise GeometryError(f"muscle {muscle.name} has no path point on the patella "
                                     "after one off it", file=smith.file)
-            prev = pts[k - 1]
-            r, t = pose_in_femur(smith, prev.body)
-            origin = r @ np.asarray(prev.location, float) + t
-            point = np.asarray(pts[k].location, float)
+            origin, point = cl.origin, cl.point
             wraps = (f", ignoring its wrap over {', '.join(muscle.path.wraps)}"
                      if muscle.path.wraps else "")
-            notes.append(f"quadriceps {line}: smith2019 {muscle.name} from {pts[k].name} (patella) "
-                         f"towards {prev.name} ({prev.body}, joints at default coordinates){wraps}")
+            notes.append(f"quadriceps {line}: smith2019 {muscle.name} from {cl.point_name} "
+                         f"(patella) towards {cl.origin_name} ({cl.origin_body}, joints at "
+                         f"default coordinates){wraps}")
         lines.append(QuadricepsLine(line, tuple(point), tuple(origin), q.force_per_line))
     return tuple(lines), notes
 

@@ -24,63 +24,9 @@ import numpy as np
 from ..errors import InputError
 from ..tissues.hill_rigid_tendon import HillMuscle
 from .model import ToneLine
-from .quadriceps import pose_in_femur
+from .muscle_paths import crossing_line, knee_crossing_muscles
 
-# smith2019.osim bodies the knee-only model carries with the tibia (the ankle held) or the
-# patella; everything proximal of them is fixed with the femur (the hip held).
-SHANK_BODIES = ("tibia_proximal_r", "tibia_r", "talus_r", "calcn_r", "toes_r")
-PATELLA_BODY = "patella_r"
 HIP_COORDINATE, ANKLE_COORDINATE = "hip_flex_r", "ankle_flex_r"
-
-
-def knee_crossing_muscles(smith) -> tuple[str, ...]:
-    """The muscles of ``smith`` with a path point proximal of the knee and one on the shank or
-    the patella: smith2019's 13 (4 quadriceps, 4 hamstrings, gracilis, sartorius, TFL and the
-    two gastrocnemii)."""
-    distal = set(SHANK_BODIES) | {PATELLA_BODY}
-    out = []
-    for m in smith.muscles:
-        bodies = [p.body for p in m.path.points]
-        if any(b in distal for b in bodies) and any(b not in distal for b in bodies):
-            out.append(m.name)
-    return tuple(out)
-
-
-def _path_length(smith, muscle, values: dict) -> float:
-    """The muscle's path length [mm] through its points (straight, no wraps)."""
-    pts = []
-    for p in muscle.path.points:
-        r, t = pose_in_femur(smith, p.body, values)
-        pts.append(r @ np.asarray(p.location, float) + t)
-    return float(np.linalg.norm(np.diff(np.asarray(pts), axis=0), axis=1).sum())
-
-
-def _line(smith, name: str, values: dict) -> tuple[str, np.ndarray, np.ndarray, float, float]:
-    """(knee body, point [mm, its frame], origin [mm, femur frame], the line's length and the
-    path's length off it [mm]) at the reading pose."""
-    muscle = smith.muscle(name)
-    distal = set(SHANK_BODIES) | {PATELLA_BODY}
-    pts = muscle.path.points
-    k = next((j for j, p in enumerate(pts) if p.body in distal and j > 0), None)
-    if k is None or pts[k - 1].body in distal or pts[k].location is None:
-        raise InputError(f"muscle '{name}' does not cross the knee", file=smith.file,
-                         key=f"knee.muscle_tone.muscles.{name}",
-                         expected="a path from above the knee to the shank or the patella")
-    prev = pts[k - 1]
-    r, t = pose_in_femur(smith, prev.body, values)
-    origin = r @ np.asarray(prev.location, float) + t
-    rb, tb = pose_in_femur(smith, pts[k].body, values)
-    target = PATELLA_BODY if pts[k].body == PATELLA_BODY else "tibia_proximal_r"
-    body = "patella" if target == PATELLA_BODY else "tibia"
-    # The point in the knee body's frame (smith2019's patella_r / tibia_proximal_r frames are
-    # the Lenhart knee's patella and tibia frames), both bodies at their default pose.
-    rk, tk = pose_in_femur(smith, target, values)
-    on_body = rb @ np.asarray(pts[k].location, float) + tb
-    point = rk.T @ (on_body - tk)
-    # Points proximal of the line ride with the femur, those distal with the knee body: the
-    # rest of the path keeps its length.
-    span = float(np.linalg.norm(origin - on_body))
-    return body, point, origin, span, _path_length(smith, muscle, values) - span
 
 
 def tone_lines(scenario, geometry, smith) -> tuple[tuple[ToneLine, ...], list[str]]:
@@ -106,20 +52,24 @@ def tone_lines(scenario, geometry, smith) -> tuple[tuple[ToneLine, ...], list[st
                              got=share)
         if share == 0.0:  # off: an extending scenario's way to take a muscle out
             continue
-        body, point, origin, span, rest = _line(smith, name, values)
         m = smith.muscle(name)
+        cl = crossing_line(smith, m, values)
+        if cl is None:
+            raise InputError(f"muscle '{name}' does not cross the knee", file=smith.file,
+                             key=f"knee.muscle_tone.muscles.{name}",
+                             expected="a path from above the knee to the shank or the patella")
         fmax = float(m.max_isometric_force)
         hill = None
         force = share * fmax
         if tone.law == "hill_rigid_tendon":
             hill = HillMuscle(fmax, m.optimal_fiber_length, m.tendon_slack_length,
                               m.pennation_angle_at_optimal, share)
-            force = hill.force(rest + span)
-        lines.append(ToneLine(name, body, tuple(map(float, point)), tuple(map(float, origin)),
-                              force, hill, rest))
+            force = hill.force(cl.rest + cl.span)
+        lines.append(ToneLine(name, cl.body, tuple(map(float, cl.point)),
+                              tuple(map(float, cl.origin)), force, hill, cl.rest))
         law = ("constant" if hill is None else
                f"Hill, rigid tendon: {force:.1f} N at the reading pose")
-        notes.append(f"tone {name}: {share:g} of {fmax:.0f} N on the {body} ({law}), a "
+        notes.append(f"tone {name}: {share:g} of {fmax:.0f} N on the {cl.body} ({law}), a "
                      f"straight line (hip {np.degrees(tone.hip_flexion):g}°, ankle "
                      f"{np.degrees(tone.ankle_flexion):g}°)")
     return tuple(lines), notes

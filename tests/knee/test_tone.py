@@ -14,8 +14,8 @@ from kneeexu.knee import describe_knee
 from kneeexu.knee.bundles import read_smith2019
 from kneeexu.knee.geometry import default_knee, lenhart2015
 from kneeexu.knee.mirror import mirror_knee
-from kneeexu.knee.quadriceps import pose_in_femur
-from kneeexu.knee.tone import knee_crossing_muscles, tone_lines
+from kneeexu.knee.muscle_paths import knee_crossing_muscles, pose_in_femur
+from kneeexu.knee.tone import tone_lines
 from kneeexu.paths import PROJECT_ROOT
 
 LENHART = PROJECT_ROOT / "scenarios" / "knee_passive_flexion_lenhart.yaml"
