@@ -12,7 +12,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from ..virtual_lab.gaps import true_runs
-from .gait_outputs import foot_forces
+from .gait_outputs import ik_floor_forces
 
 _ANGLES = {"flexion", "adduction", "internal_rotation"}
 
@@ -119,7 +119,7 @@ def fall_onset(time, pelvis_rotation, ik, coordinates: dict, knee: dict, feet: d
                 rows.append((abs(d[j]), f"{ch.replace('_', ' ')} {d[j]:+.1f}{unit}", tw[j]))
         if rows:
             text += f"; {body} against the femur: " + furthest(rows)
-    on_ik = _ik_feet(ik)
+    on_ik = ik_floor_forces(ik)
     for side, force in sorted(feet.items()):
         if side not in on_ik:
             continue
@@ -130,15 +130,6 @@ def fall_onset(time, pelvis_rotation, ik, coordinates: dict, knee: dict, feet: d
             text += (f"; foot {side} on the floor at {a:.2f}–{b:.2f} s, where the IK had it "
                      f"in the air")
     return text
-
-
-def _ik_feet(ik) -> dict:
-    """side → (time, vertical floor force [N]) of the IK's own floor contact, if it had one."""
-    key = next((k for k in ik.sensor_data if k.endswith(":floor/force_b")), None)
-    if key is None:
-        return {}
-    t = ik.sensor_data[key][:, 0]
-    return {side: (t, f[:, 1]) for side, f in foot_forces(ik.sensor_data).items()}
 
 
 def _spans(t, mask) -> list[tuple[float, float]]:

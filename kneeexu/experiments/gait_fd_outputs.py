@@ -18,6 +18,7 @@ from . import grf_phases
 from .gait_knee_loads import gait_phase, write_knee_loads
 from .invivo import stance_span, write_invivo
 from .gait_outputs import (SAGITTAL, against_plates, angle_table, contact_events,
+                           ik_floor_forces, measured_only, off_plate_spans,
                            write_knee_kinematics)
 
 AXES = {"x": "anterior", "y": "vertical", "z": "lateral"}
@@ -80,6 +81,15 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
                                        xlabel="time [s]", ylabel="angle [deg]",
                                        title="joint angles: IK (the reference) and FD")
     plates = resampled(measured, t) if measured is not None else None
+    beside, measured_force = {}, {}
+    if plates is not None:
+        # A step beside the plates is not a zero the plates measured (off_plate_spans).
+        on_ik = ik_floor_forces(ik)
+        for s, f in fd.feet.items():
+            if s in plates.force:
+                ik_v = np.interp(t, *on_ik[s]) if s in on_ik else np.zeros_like(t)
+                beside[s] = off_plate_spans(t, plates.force[s][:, 1], ik_v, f[:, 1])
+                measured_force[s] = measured_only(t, plates.force[s], beside[s])
     cols = [Channel("time", "s", t)]
     for s, f in fd.feet.items():
         for i, a in enumerate("xyz"):
@@ -92,20 +102,22 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
         for i, a in ((1, "y"), (0, "x"), (2, "z")):
             key = f"{s} {AXES[a]}"
             series = {"FD": (t, f[:, i] / weight)}
-            if plates is not None and s in plates.force:
-                g = plates.force[s][:, i] / weight
+            if s in measured_force:
+                g = measured_force[s][:, i] / weight
                 series["plates"] = (t, g)
                 residuals[f"{key} residual"] = {"FD − plates": (t, f[:, i] / weight - g)}
-                rms, r2 = against_plates(t[analysed], f[analysed, i], plates.force[s][analysed, i])
+                rms, r2 = against_plates(t[analysed], f[analysed, i],
+                                         measured_force[s][analysed, i])
                 figures[key] = (rms / weight, r2)
             groups[key] = series
-    phase_rows, toe_lines, toe_off = [], [], {}
+    phase_rows, toe_lines, toe_off, stance = [], [], {}, {}
     if plates is not None:
         # Per stance phase, toe-off apart: where the source's force was worst.
-        pl = {s: plates.force[s][analysed] for s in fd.feet if s in plates.force}
+        pl = {s: g[analysed] for s, g in measured_force.items()}
         ours = {s: fd.feet[s][analysed] for s in pl}
         found = grf_phases.stances(t[analysed], ours, pl)
         phase_rows = grf_phases.phase_scores(found, t[analysed], ours, pl, weight)
+        stance = grf_phases.stance_scores(found, t[analysed], ours, pl, weight)
         toe_lines = grf_phases.toe_off_lines(found)
         for st in found:
             toe_off.setdefault(st.foot, st.predicted_off - st.off)  # the first stance's [s]
@@ -172,9 +184,15 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
                      + f"; vertical peak {np.max(f[analysed, 1]) / weight:.2f} BW")
     if plates is None and cycle_time:
         lines += normative_lines(t, fd.feet, weight, cycle_time, t[0] + settle)
+    for s, spans in beside.items():
+        lines += [f"- foot {s} on the floor beside the plates at {a:.3f}–{b:.3f} s (by the IK's "
+                  "floor contact or ours): not measured, left out of every score" for a, b in spans]
     if figures:
-        lines += ["", "| foot, component | RMS FD − plates [BW] | R² |", "|---|---|---|"]
-        lines += [f"| {k} | {a:.3f} | {b:.2f} |" for k, (a, b) in figures.items()]
+        nan = (float("nan"), float("nan"))
+        lines += ["", "| foot, component | RMS FD − plates, record [BW] | R² | "
+                  "RMS over its stances on the plates [BW] | R² |", "|---|---|---|---|---|"]
+        lines += [f"| {k} | {a:.3f} | {b:.2f} | {stance.get(k, nan)[0]:.3f} | "
+                  f"{stance.get(k, nan)[1]:.2f} |" for k, (a, b) in figures.items()]
         lines += grf_phases.summary_lines(phase_rows) + ([""] if toe_lines else []) + toe_lines
     lines += ["", "| coordinate | RMS FD − IK [deg] | max [deg] |", "|---|---|---|"]
     lines += [f"| {k} | {a:.2f} | {b:.2f} |" for k, (a, b) in track.items()
@@ -187,5 +205,6 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
         lines += ["", "## Failure", "", fd.message]
     (run_dir / "summary.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     paths["summary"] = run_dir / "summary.md"
-    return {"paths": paths, "tracking": track, "grf": figures, "grf_phases": phase_rows,
+    return {"paths": paths, "tracking": track, "grf": figures, "grf_stance": stance,
+            "grf_phases": phase_rows,
             "toe_off": toe_off, "knee": knee_figures}

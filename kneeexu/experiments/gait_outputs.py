@@ -15,11 +15,15 @@ from ..io.mot import Table, write_mot
 from ..kinematics.grood_suntay import ANGLES
 from ..residuals.compare import Series, align, metrics
 from ..results import Channel, write_table
+from ..virtual_lab.gaps import true_runs
 
 # The plotted coordinates, by the anthropometric body's names and OpenSim's (gait2354, Lenhart).
 SAGITTAL = ("hip_{s}_flexion", "knee_{s}", "knee_{s}_flexion", "ankle_{s}", "mtp_{s}",
             "hip_flexion_{s}", "knee_angle_{s}", "ankle_angle_{s}", "hip_flex_{s}",
             "knee_flex_{s}", "ankle_flex_{s}")
+# The IK must stand on the floor this long inside a span for it to be a step beside the plates;
+# a forward-dynamics foot that drags in swing (the IK's in the air) stays an error.
+MIN_IK_STEP = 0.05  # s
 
 
 def pelvis_columns(rotation, position) -> dict:
@@ -46,6 +50,16 @@ def foot_forces(sensor_data: dict) -> dict:
         if keys:
             out[side] = sum(sensor_data[k][:, 1:] for k in keys)
     return out
+
+
+def ik_floor_forces(ik) -> dict:
+    """side → (time [s], vertical floor force [N]) of an IK result's own floor contact; empty
+    if its body stood on no floor."""
+    key = next((k for k in ik.sensor_data if k.endswith(":floor/force_b")), None)
+    if key is None:
+        return {}
+    t = ik.sensor_data[key][:, 0]
+    return {side: (t, f[:, 1]) for side, f in foot_forces(ik.sensor_data).items()}
 
 
 def _rms_seen(residuals, axis: int) -> np.ndarray:
@@ -77,15 +91,45 @@ def against_plates(time, ours, plates) -> tuple[float, float]:
     return m.rms, m.r2
 
 
+def off_plate_spans(time, plates_vertical, ik_vertical, fd_vertical=None,
+                    threshold: float = 20.0) -> list[tuple[float, float]]:
+    """(first, last) time [s] of each span in which the foot stood on the floor, by the IK's
+    contact (``ik_vertical``) or the predicted one (``fd_vertical``), while its plates
+    (``plates_vertical``, NaN outside their record) read nothing through the whole span and the
+    IK stood for at least :data:`MIN_IK_STEP`; all vertical forces [N] on the clock ``time``."""
+    t = np.asarray(time, float)
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+    plate_on = np.nan_to_num(np.asarray(plates_vertical, float)) > threshold
+    ik_on = np.asarray(ik_vertical, float) > threshold
+    floor = ik_on | (np.asarray(fd_vertical, float) > threshold if fd_vertical is not None
+                     else False)
+    spans = []
+    for a, b in true_runs(floor):
+        if not plate_on[a:b + 1].any() and np.count_nonzero(ik_on[a:b + 1]) * dt >= MIN_IK_STEP:
+            spans.append((float(t[a]), float(t[b])))
+    return spans
+
+
+def measured_only(time, force, spans) -> np.ndarray:
+    """A copy of ``force`` (N, 3) with NaN over ``spans`` [s] (:func:`off_plate_spans`), which
+    every score then leaves out."""
+    out = np.array(force, float)
+    t = np.asarray(time, float)
+    for a, b in spans:
+        out[(t >= a) & (t <= b)] = np.nan
+    return out
+
+
 def _event_lines(t, feet, plates, body_mass) -> list[str]:
     """Per foot: contact events of the IK's floor against the plates', and the vertical
-    force's RMS difference in body weights."""
+    force's RMS difference in body weights, steps beside the plates left out."""
     lines = []
     for s, f in feet.items():
         if s not in plates.force:
             continue
-        g = plates.force[s][:, 1]
-        ours, theirs = contact_events(t, f[:, 1]), contact_events(t, g)
+        beside = off_plate_spans(t, plates.force[s][:, 1], f[:, 1])
+        g = measured_only(t, plates.force[s], beside)[:, 1]
+        ours, theirs = contact_events(t, f[:, 1]), contact_events(t, plates.force[s][:, 1])
         pairs = []
         for tt, kind in theirs:
             near = [u for u, k in ours if k == kind]
@@ -97,9 +141,13 @@ def _event_lines(t, feet, plates, body_mass) -> list[str]:
         rms = against_plates(t, f[:, 1], g)[0] / (body_mass * 9810.0)
         lines.append(f"- foot {s} against its plates: contact events (20 N) "
                      + (", ".join(pairs) or "none on the plates")
-                     + f"; vertical force RMS difference {rms:.2f} BW, peak "
+                     + (f"; vertical force RMS difference {rms:.2f} BW" if np.isfinite(rms)
+                        else "; no sample the plates measured")
+                     + ", peak "
                      f"{np.max(f[:, 1]) / (body_mass * 9810.0):.2f} BW (plates "
-                     f"{np.nanmax(g) / (body_mass * 9810.0):.2f})")
+                     f"{np.nanmax(plates.force[s][:, 1]) / (body_mass * 9810.0):.2f})"
+                     + "".join(f"; on the floor beside the plates at {a:.2f}–{b:.2f} s, left "
+                               "out" for a, b in beside))
     return lines
 
 

@@ -13,6 +13,11 @@ this stance; otherwise from Perry's timing as fractions of the stance (loading r
 10 %, mid stance to 30 %, terminal stance to 50 % of a cycle whose stance ends at 60 %: Perry &
 Burnfield 2010, Gait Analysis, 2nd ed., ch. 1), and the table says which. Toe-off on its
 own: the time of the predicted foot's "off" event nearest the plates' toe-off.
+
+A step beside the plates is not measured: the plates read zero while the foot carries the body
+(overground trials put one or two steps on plates). :func:`off_plate_spans` finds those steps
+from the IK's own floor contact (:func:`~.gait_outputs.off_plate_spans`) so that no score
+compares a stance with that zero.
 """
 
 from __future__ import annotations
@@ -70,6 +75,24 @@ def stances(time, ours: dict, plates: dict) -> list[Stance]:
                     bounds, source = [a, 0.5 * (a + b), b, off], "the other foot's plates"
             near = min(pred, key=lambda x: abs(x - off)) if pred else float("nan")
             out.append(Stance(s, on, off, tuple(bounds), source, near))
+    return out
+
+
+def stance_scores(found: list[Stance], time, ours: dict, plates: dict,
+                  weight: float) -> dict:
+    """{"<foot> <component>": (RMS [BW], R²)} over all of a foot's stances in ``found`` (heel
+    strike to toe-off by the plates), the span the target scores."""
+    out = {}
+    for s in dict.fromkeys(st.foot for st in found):
+        if s not in ours:
+            continue
+        inside = np.zeros(len(time), bool)
+        for st in found:
+            if st.foot == s:
+                inside |= (time >= st.on) & (time < st.off)
+        for name, i in COMPONENTS.items():
+            rms, r2 = against_plates(time[inside], ours[s][inside, i], plates[s][inside, i])
+            out[f"{s} {name}"] = (rms / weight, r2)
     return out
 
 

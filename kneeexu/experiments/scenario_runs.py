@@ -160,6 +160,8 @@ def gait_fd(sc, path: Path, run_dir: Path, progress=print) -> list[Figure]:
     figures += [Figure(f"fd_ik_rms_{k}", rms, "deg") for k, (rms, _) in out["tracking"].items()]
     figures += [Figure(f"grf_rms_{k.replace(' ', '_')}", rms, "BW")
                 for k, (rms, _) in out["grf"].items()]
+    figures += [Figure(f"grf_stance_rms_{k.replace(' ', '_')}", rms, "BW")
+                for k, (rms, _) in out["grf_stance"].items()]
     # Each foot's first whole stance on the plates, per phase; its toe-off against theirs.
     seen = set()
     for r in out["grf_phases"]:

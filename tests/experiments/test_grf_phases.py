@@ -78,3 +78,15 @@ def test_the_table_and_summary_name_each_phase(tmp_path):
     assert len(text) == 1 + len(rows)
     table = gp.summary_lines(rows)
     assert any(line.startswith("| r | pre-swing | 0.700–0.800 |") for line in table)
+
+
+def test_the_stance_score_covers_heel_strike_to_toe_off_and_nothing_else():
+    plates = _plates()
+    ours = {k: v.copy() for k, v in plates.items()}
+    ours["r"][(T >= 0.2) & (T < 0.5), 1] += 0.2 * W   # 0.2 BW over half the right stance
+    ours["r"][(T >= 1.0) & (T < 1.5), 1] = W           # a swing-time error, outside the stance
+    found = gp.stances(T, ours, plates)
+    scores = gp.stance_scores(found, T, ours, plates, W)
+    assert scores["r vertical"][0] == pytest.approx(0.2 * np.sqrt(0.5))
+    assert scores["r anterior"][0] == 0.0
+    assert scores["l vertical"][0] == 0.0   # its one whole stance, 0.7-1.3 s
