@@ -17,6 +17,7 @@ from ..results import Channel, write_table
 from . import grf_phases
 from .gait_knee_loads import gait_phase, write_knee_loads
 from .invivo import stance_span, write_invivo
+from .plate_weight import plate_weight
 from .gait_outputs import (SAGITTAL, against_plates, angle_table, contact_events,
                            ik_floor_forces, measured_only, off_plate_spans,
                            write_knee_kinematics)
@@ -90,6 +91,8 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
                 ik_v = np.interp(t, *on_ik[s]) if s in on_ik else np.zeros_like(t)
                 beside[s] = off_plate_spans(t, plates.force[s][:, 1], ik_v, f[:, 1])
                 measured_force[s] = measured_only(t, plates.force[s], beside[s])
+    weighed = (plate_weight(t, {s: g[:, 1] for s, g in plates.force.items()}, beside)
+               if plates is not None else None)
     cols = [Channel("time", "s", t)]
     for s, f in fd.feet.items():
         for i, a in enumerate("xyz"):
@@ -184,6 +187,10 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
                      + f"; vertical peak {np.max(f[analysed, 1]) / weight:.2f} BW")
     if plates is None and cycle_time:
         lines += normative_lines(t, fd.feet, weight, cycle_time, t[0] + settle)
+    if plates is not None:
+        lines.append(weighed.line(body_mass) if weighed is not None else
+                     "- the plates measured no whole stride with every step on them: what they "
+                     "weigh the subject at is not known")
     for s, spans in beside.items():
         lines += [f"- foot {s} on the floor beside the plates at {a:.3f}–{b:.3f} s (by the IK's "
                   "floor contact or ours): not measured, left out of every score" for a, b in spans]
@@ -206,5 +213,6 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
     (run_dir / "summary.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     paths["summary"] = run_dir / "summary.md"
     return {"paths": paths, "tracking": track, "grf": figures, "grf_stance": stance,
+            "plate_weight": weighed,
             "grf_phases": phase_rows,
             "toe_off": toe_off, "knee": knee_figures}

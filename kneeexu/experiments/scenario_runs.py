@@ -162,6 +162,10 @@ def gait_fd(sc, path: Path, run_dir: Path, progress=print) -> list[Figure]:
                 for k, (rms, _) in out["grf"].items()]
     figures += [Figure(f"grf_stance_rms_{k.replace(' ', '_')}", rms, "BW")
                 for k, (rms, _) in out["grf_stance"].items()]
+    if out["plate_weight"] is not None:
+        # The plates' weight of the subject over the model's: 1 where they agree.
+        figures.append(Figure("plates_weight_ratio",
+                              out["plate_weight"].weight / weight, "1"))
     # Each foot's first whole stance on the plates, per phase; its toe-off against theirs.
     seen = set()
     for r in out["grf_phases"]:
