@@ -12,7 +12,8 @@ The other foot's toe-off and heel strike come from its own plates where they rec
 this stance; otherwise from Perry's timing as fractions of the stance (loading response to
 10 %, mid stance to 30 %, terminal stance to 50 % of a cycle whose stance ends at 60 %: Perry &
 Burnfield 2010, Gait Analysis, 2nd ed., ch. 1), and the table says which. Toe-off on its
-own: the time of the predicted foot's "off" event nearest the plates' toe-off.
+own: the time of the predicted foot's "off" event nearest the plates' toe-off, after their heel
+strike.
 
 A step beside the plates is not measured: the plates read zero while the foot carries the body
 (overground trials put one or two steps on plates). :func:`off_plate_spans` finds those steps
@@ -46,7 +47,8 @@ class Stance:
     off: float             # the plates' toe-off [s]
     bounds: tuple          # the phases' ends, (4,) [s], the last = off
     source: str            # "the other foot's plates" or "Perry's timing"
-    predicted_off: float   # the predicted foot's "off" event nearest the plates' toe-off, or NaN
+    predicted_off: float   # the predicted foot's "off" nearest the plates' toe-off after their
+    #                        heel strike, or NaN
 
 
 def stances(time, ours: dict, plates: dict) -> list[Stance]:
@@ -73,7 +75,9 @@ def stances(time, ours: dict, plates: dict) -> list[Stance]:
                 if o_off and o_on and o_off[0] < o_on[-1]:
                     a, b = o_off[0], o_on[-1]
                     bounds, source = [a, 0.5 * (a + b), b, off], "the other foot's plates"
-            near = min(pred, key=lambda x: abs(x - off)) if pred else float("nan")
+            # An "off" before this heel strike ends an earlier stance, not this one.
+            after = [x for x in pred if x > on]
+            near = min(after, key=lambda x: abs(x - off)) if after else float("nan")
             out.append(Stance(s, on, off, tuple(bounds), source, near))
     return out
 

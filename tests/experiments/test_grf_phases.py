@@ -90,3 +90,13 @@ def test_the_stance_score_covers_heel_strike_to_toe_off_and_nothing_else():
     assert scores["r vertical"][0] == pytest.approx(0.2 * np.sqrt(0.5))
     assert scores["r anterior"][0] == 0.0
     assert scores["l vertical"][0] == 0.0   # its one whole stance, 0.7-1.3 s
+
+
+def test_toe_off_is_not_taken_from_an_earlier_stance():
+    plates = _plates()
+    ours = {k: v.copy() for k, v in plates.items()}
+    ours["r"][(T >= 0.0) & (T < 0.1), 1] = W   # an earlier step, off at 0.1 s
+    ours["r"][T >= 0.2, 1] = W                 # this stance never ends
+    (right,) = [s for s in gp.stances(T, ours, plates) if s.foot == "r"]
+    assert np.isnan(right.predicted_off)
+    assert any("never leaves the floor" in x for x in gp.toe_off_lines([right]))
