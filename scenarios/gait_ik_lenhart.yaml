@@ -19,11 +19,21 @@ body:
   # 50 g skin parts, of the order of a heel fat pad: the 5 g default needs ~0.1 ms steps once
   # the contact is a centimetre deep.
   skin: {mass: 50 g}
+# Full Newton (a new Jacobian at every iteration; the knee's 1e-4 tolerance kept): with her
+# plates' weight her IK and forward dynamics each complete at 1 ms on the first attempt,
+# 141 s and 168 s; with modified Newton the forward dynamics needed h/8, 605 s
+# (docs/gait_fd.md).
+solver:
+  newton: full
 experiment:
   kind: gait_ik
   trial: shared:jam_healthy_knee/overground_17.trc
   static: shared:jam_healthy_knee/static1.trc
-  subject_mass: 62 kg    # lenhart2015.osim's own total
+  # Her weight by her plates: their mean vertical force over whole strides with every step
+  # on them, 719-720 N (the forward dynamics' report). Her mass is not stated with the data;
+  # lenhart2015.osim's segments sum to 62.0 kg, 18 % lighter (docs/gait_fd.md, "Her plates
+  # weigh her").
+  subject_mass: 73.4 kg
   grf: shared:jam_healthy_knee/overground_17_grf.mot
   external_loads: shared:jam_healthy_knee/overground_17_ext_loads.xml
   floor: true

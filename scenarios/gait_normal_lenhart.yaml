@@ -5,9 +5,10 @@
 # her right leg's 44 muscles by PID on their IK lengths, the stabiliser, the floor predicting
 # the force per foot beside her plates (never applied). A scenario that changes
 # experiment.kind replaces the experiment block, hence the trial keys again.
-# Measured (docs/gait_fd.md): the forward dynamics falls at 1.73 s of her 2.57 s (the pelvis
-# 30° from its IK orientation) after her right knee opens laterally in single stance; with the
-# source's derivative it failed at 0.1 s. gait_normal_lenhart_cocontraction.yaml walks it all.
+# Measured (docs/gait_fd.md, "Her plates weigh her"): she walks her whole 2.57 s, vertical force
+# 0.37 BW RMS over her stances on the plates; right toe-off -10 ms. At lenhart2015.osim's 62 kg
+# she fell at 1.73 s (the pelvis 30° from its IK orientation) after her right knee opened
+# laterally in single stance; with the source's derivative it failed at 0.1 s.
 extends: gait_ik_lenhart.yaml
 name: gait_normal_lenhart
 description: overground_17 on lenhart2015.osim with her MRI knee, IK then forward dynamics.
@@ -15,7 +16,7 @@ experiment:
   kind: gait_fd
   trial: shared:jam_healthy_knee/overground_17.trc
   static: shared:jam_healthy_knee/static1.trc
-  subject_mass: 62 kg    # lenhart2015.osim's own total
+  subject_mass: 73.4 kg  # her plates' weight of her, as in gait_ik_lenhart.yaml
   grf: shared:jam_healthy_knee/overground_17_grf.mot
   external_loads: shared:jam_healthy_knee/overground_17_ext_loads.xml
   floor: true
