@@ -213,6 +213,5 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
     (run_dir / "summary.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     paths["summary"] = run_dir / "summary.md"
     return {"paths": paths, "tracking": track, "grf": figures, "grf_stance": stance,
-            "plate_weight": weighed,
-            "grf_phases": phase_rows,
-            "toe_off": toe_off, "knee": knee_figures}
+            "plate_weight": weighed, "grf_phases": phase_rows, "toe_off": toe_off,
+            "knee": knee_figures}

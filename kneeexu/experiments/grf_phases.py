@@ -16,9 +16,9 @@ own: the time of the predicted foot's "off" event nearest the plates' toe-off, a
 strike.
 
 A step beside the plates is not measured: the plates read zero while the foot carries the body
-(overground trials put one or two steps on plates). :func:`off_plate_spans` finds those steps
-from the IK's own floor contact (:func:`~.gait_outputs.off_plate_spans`) so that no score
-compares a stance with that zero.
+(overground trials put one or two steps on plates). :func:`~.gait_outputs.off_plate_spans`
+finds those steps from the IK's own floor contact so that no score compares a stance with that
+zero.
 """
 
 from __future__ import annotations

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..units import GRAVITY
 from ..virtual_lab.gaps import true_runs
 from .grf_phases import MIN_STANCE
 
@@ -28,13 +29,13 @@ class PlateWeight:
     stride_from: str              # whose heel strikes timed the stride
 
     def line(self, model_mass: float) -> str:
-        """The report's line against the model's mass [t]."""
-        kg = self.weight / 9.81
-        model = model_mass * 1000.0
-        return (f"- the plates weigh the subject at {self.weight:.0f} N ({kg:.1f} kg; "
+        """The report's line against the model's mass [t] (masses printed in kg)."""
+        mass = self.weight / -GRAVITY          # t: N / (mm/s²)
+        return (f"- the plates weigh the subject at {self.weight:.0f} N ({1e3 * mass:.1f} kg; "
                 f"{self.low:.0f}–{self.high:.0f} N over windows of one stride, {self.stride:.3f} s "
                 f"by {self.stride_from}, starting {self.windows[0]:.3f}–{self.windows[1]:.3f} s): "
-                f"{100.0 * (kg / model - 1.0):+.1f} % against the model's {model:.1f} kg")
+                f"{100.0 * (mass / model_mass - 1.0):+.1f} % against the model's "
+                f"{1e3 * model_mass:.1f} kg")
 
 
 def stride_time(time, vertical: dict, threshold: float = 20.0) -> float | None:
