@@ -8,7 +8,11 @@ forward dynamics, h = 1 ms, medians of --repeats runs):
   anatomical, Python muscle laws (--python-laws): the same with the muscles' piece law left in
                         Python instead of compiled (exudyn.symbolic), to show what that buys;
   anatomical, modified Newton (--modified-newton): the same with modified Newton instead of
-                        the scenario's full Newton (solver.newton), to show what that buys.
+                        the scenario's full Newton (solver.newton), to show what that buys;
+  Lenhart knee (--lenhart, needs ../shared/data): gait_normal_lenhart.yaml, her MRI knee in her
+                        own body on the first cycles x 1.04 s (her stride) of her trial; another
+                        body and walk than the baseline's, so its ratio is the knee and body
+                        together.
 The ratios against the baseline split the cost by ablation: muscles = row 2 / row 1, the knee
 = row 3 / row 2. Each row's steps are also split by phase (``gait_fd.solver_split``): the
 contact callbacks (knee and floor, batched), the rest of the model's right-hand side and
@@ -18,7 +22,7 @@ cycle (about 1.1 s) with the anatomical knee in <= 10 s wall (the source's Adams
 16-73 min).
 
 Run: ``python benchmarks/gait_fd.py [--cycles 0.3] [--repeats 1] [--python-laws]
-[--modified-newton]``.
+[--modified-newton] [--lenhart]``.
 """
 
 from __future__ import annotations
@@ -45,6 +49,16 @@ def _ik(yaml: str, cycles: float, tmp: Path, fd=None):
     return sc, run_ik_study(sc, path, tmp, progress=lambda s: None)
 
 
+# Her stride, heel strike to heel strike of her left foot on her plates (FP1 0.741 s, FP3 1.789 s).
+LENHART_STRIDE = 1.04  # s
+
+
+def _ik_trial(yaml: str, span: float, tmp: Path):
+    path = PROJECT_ROOT / "scenarios" / yaml
+    sc = scenario.load(path, overrides={"experiment": {"end_time": span}})
+    return sc, run_ik_study(sc, path, tmp, progress=lambda s: None)
+
+
 PHASES = ("contacts", "other model", "linear solver", "python hooks", "rest")
 
 
@@ -67,6 +81,8 @@ def main(argv=None) -> int:
                     help="add the anatomical row with the muscles' Python piece law")
     ap.add_argument("--modified-newton", action="store_true",
                     help="add the anatomical row with modified instead of full Newton")
+    ap.add_argument("--lenhart", action="store_true",
+                    help="add the Lenhart subject's walk on her MRI knee (needs the shared data)")
     args = ap.parse_args(argv)
     rows = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -82,6 +98,10 @@ def main(argv=None) -> int:
         if args.modified_newton:
             jobs.append(("anatomical, modified", *setups["anatomical, muscles"], True,
                          "modified"))
+        if args.lenhart:
+            jobs.append(("Lenhart knee, her walk",
+                         *_ik_trial("gait_normal_lenhart.yaml", args.cycles * LENHART_STRIDE,
+                                    Path(tmp) / "l"), True, None))
         for label, sc, ik, compiled, newton in jobs:
             runs = [_fd(sc, ik, compiled, newton) for _ in range(args.repeats)]
             rows[label] = {k: statistics.median(r[k] for r in runs)
