@@ -42,21 +42,15 @@ from kneeexu.experiments.gait_ik_study import run_ik_study  # noqa: E402
 from kneeexu.paths import PROJECT_ROOT  # noqa: E402
 
 
-def _ik(yaml: str, cycles: float, tmp: Path, fd=None):
+def _ik(yaml: str, tmp: Path, **experiment):
+    """The scenario with ``experiment`` overrides, and its IK (not timed)."""
     path = PROJECT_ROOT / "scenarios" / yaml
-    sc = scenario.load(path, overrides={"experiment": {"walk": {"cycles": cycles},
-                                                       **({"fd": fd} if fd else {})}})
+    sc = scenario.load(path, overrides={"experiment": experiment})
     return sc, run_ik_study(sc, path, tmp, progress=lambda s: None)
 
 
 # Her stride, heel strike to heel strike of her left foot on her plates (FP1 0.741 s, FP3 1.789 s).
 LENHART_STRIDE = 1.04  # s
-
-
-def _ik_trial(yaml: str, span: float, tmp: Path):
-    path = PROJECT_ROOT / "scenarios" / yaml
-    sc = scenario.load(path, overrides={"experiment": {"end_time": span}})
-    return sc, run_ik_study(sc, path, tmp, progress=lambda s: None)
 
 
 PHASES = ("contacts", "other model", "linear solver", "python hooks", "rest")
@@ -85,13 +79,14 @@ def main(argv=None) -> int:
                     help="add the Lenhart subject's walk on her MRI knee (needs the shared data)")
     args = ap.parse_args(argv)
     rows = {}
+    walk = {"cycles": args.cycles}
     with tempfile.TemporaryDirectory() as tmp:
         setups = {
-            "hinge, torques": _ik("gait_normal.yaml", args.cycles, Path(tmp) / "t",
+            "hinge, torques": _ik("gait_normal.yaml", Path(tmp) / "t", walk=walk,
                                   fd={"right_leg": "torques"}),
-            "hinge, muscles": _ik("gait_normal.yaml", args.cycles, Path(tmp) / "h"),
-            "anatomical, muscles": _ik("gait_normal_anatomical.yaml", args.cycles,
-                                       Path(tmp) / "a")}
+            "hinge, muscles": _ik("gait_normal.yaml", Path(tmp) / "h", walk=walk),
+            "anatomical, muscles": _ik("gait_normal_anatomical.yaml", Path(tmp) / "a",
+                                       walk=walk)}
         jobs = [(label, sc, ik, True, None) for label, (sc, ik) in setups.items()]
         if args.python_laws:
             jobs.append(("anatomical, Python laws", *setups["anatomical, muscles"], False, None))
@@ -100,8 +95,8 @@ def main(argv=None) -> int:
                          "modified"))
         if args.lenhart:
             jobs.append(("Lenhart knee, her walk",
-                         *_ik_trial("gait_normal_lenhart.yaml", args.cycles * LENHART_STRIDE,
-                                    Path(tmp) / "l"), True, None))
+                         *_ik("gait_normal_lenhart.yaml", Path(tmp) / "l",
+                              end_time=args.cycles * LENHART_STRIDE), True, None))
         for label, sc, ik, compiled, newton in jobs:
             runs = [_fd(sc, ik, compiled, newton) for _ in range(args.repeats)]
             rows[label] = {k: statistics.median(r[k] for r in runs)

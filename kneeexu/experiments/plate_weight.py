@@ -66,19 +66,22 @@ def plate_weight(time, plates: dict, beside: dict, stride: float | None = None,
     if stride is None or len(t) < 3:
         return None
     total = sum(np.asarray(f, float) for f in plates.values())
-    spans = [s for v in beside.values() for s in v]
-    dt = float(np.median(np.diff(t)))
-    n = int(round(stride / dt))
-    means, starts = [], []
-    for i in range(0, len(t) - n):
-        a, b = t[i], t[i + n]
-        if any(x <= b and y >= a for x, y in spans):
-            continue
-        w = total[i:i + n]
-        if np.isfinite(w).all():
-            means.append(float(np.mean(w)))
-            starts.append(float(a))
-    if not means:
+    n = int(round(stride / float(np.median(np.diff(t)))))
+    if len(t) <= n:
         return None
-    return PlateWeight(float(np.median(means)), min(means), max(means), float(n * dt),
-                       (starts[0], starts[-1]), stride_from)
+    # Window i holds samples i .. i+n-1 and spans t[i] .. t[i+n]; its sums by running totals.
+    i = np.arange(len(t) - n)
+    ok = np.ones(len(i), bool)
+    for x, y in (s for v in beside.values() for s in v):
+        ok &= ~((x <= t[i + n]) & (y >= t[i]))
+    seen = np.isfinite(total)
+    unseen = np.concatenate([[0], np.cumsum(~seen)])
+    ok &= unseen[i + n] == unseen[i]
+    if not ok.any():
+        return None
+    running = np.concatenate([[0.0], np.cumsum(np.where(seen, total, 0.0))])
+    means = (running[i + n] - running[i])[ok] / n
+    starts = t[i[ok]]
+    return PlateWeight(float(np.median(means)), float(means.min()), float(means.max()),
+                       float(n * np.median(np.diff(t))), (float(starts[0]), float(starts[-1])),
+                       stride_from)
