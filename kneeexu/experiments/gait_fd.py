@@ -34,6 +34,7 @@ from ..mbs.solver import (ProgressTicks, scenario_retries, scenario_tolerances,
                           solve_keeping)
 from ..mbs.stabiliser import add_stabiliser, follow_stabiliser, stabiliser_loads
 from .gait_fall import FallWatch, fall_onset
+from .gait_feedforward import feedforward
 from .gait_ik import knee_coordinate, knee_kinematics
 from .gait_outputs import foot_forces
 from .knee_system import quadriceps_forces
@@ -64,6 +65,7 @@ class FDResult:
     solver_line: str = ""   # how it was solved (attempts), for the summary
     timers: dict = field(default_factory=dict)   # seconds by solver phase (run(timers=True))
     fell_at: float | None = None   # [s] where the body fell (experiment.fd.fall), if it did
+    feedforward: object = None   # the controllers' feed-forward (gait_feedforward), if any
 
 
 def start_state(ik, bodies) -> tuple[dict, dict]:
@@ -84,14 +86,15 @@ def start_state(ik, bodies) -> tuple[dict, dict]:
 
 
 def run(model, ik, cfg, *, knee=None, solver=None, progress=print,
-        timers: bool = False, compiled_muscles: bool = True) -> FDResult:
+        timers: bool = False, compiled_muscles: bool = True, measured=None) -> FDResult:
     """Forward dynamics of ``model`` tracking the IK result ``ik`` under ``cfg`` (the
     scenario's ``experiment.fd``); ``knee``: the right knee's model when the body has the
     anatomical knee (attached as in the IK, its quadriceps tone on), ``solver``: the
     scenario's solver section; ``timers``: let Exudyn time its solver phases and keep them with
     the batched contacts' own time (:func:`solver_split`); ``compiled_muscles`` False keeps the
-    muscles' Python piece law (the same law, slower: the benchmark's reference). A failed run
-    returns what it computed (completed False)."""
+    muscles' Python piece law (the same law, slower: the benchmark's reference); ``measured``:
+    the plates per foot (:class:`kneeexu.io.grf.FootLoads`), which only an inverse-dynamics
+    feed-forward reads. A failed run returns what it computed (completed False)."""
     knees = [j for j in model.joints if j.kind == "knee"]
     by_muscles = cfg.right_leg == "muscles"
     if knees and not by_muscles:
@@ -122,6 +125,7 @@ def run(model, ik, cfg, *, knee=None, solver=None, progress=print,
     t = ik.time - clock0   # the solver's clock starts at 0
     names = [n for joint in bp.revolutes.values() for n in joint]
     free = set()   # the muscle-driven joints' revolutes: only their passive springs
+    ahead = None
     muscles = []
     notes = []
     paths = [m for m in on_knee_patella(model.muscles, model, *(att for att, _, _ in attached))
@@ -157,6 +161,8 @@ def run(model, ik, cfg, *, knee=None, solver=None, progress=print,
                              got=weak)
         paths = [dataclasses.replace(m, max_force=m.max_force * g.strength[m.name])
                  if m.name in g.strength else m for m in paths]
+        ahead = _feedforward(model, bp, attached, ik, measured, cfg, handles, names, paths,
+                             free)
         bad = {k: v for k, v in g.tone.items() if not 0.0 <= v <= 1.0}
         if bad:
             raise InputError("a muscle's tone is a share of its maximum force",
@@ -164,11 +170,19 @@ def run(model, ik, cfg, *, knee=None, solver=None, progress=print,
                              got=bad)
         muscles = add_muscles(mbs, paths, handles, t, ik.muscle_lengths, gains=gains,
                               tone={m.name: g.tone[m.name] * m.max_force
-                                    for m in paths if m.name in g.tone})
+                                    for m in paths if m.name in g.tone},
+                              feedforward=ahead.forces
+                              if ahead and "muscles" in cfg.feedforward.to else None)
         notes.append(f"{len(muscles)} muscles drive {', '.join(sorted(cfg.muscle_joints))}")
+    if not paths:
+        ahead = _feedforward(model, bp, attached, ik, measured, cfg, handles, names, [], free)
+    if ahead is not None:
+        notes += ahead.lines(sum(s.mass for s in model.segments.values()))
     pids = joint_pids({n: handles[n] for n in names if n not in free},
                       (cfg.joints.p, cfg.joints.i, cfg.joints.d), t,
-                      {n: ik.coordinates[n] for n in names if n not in free})
+                      {n: ik.coordinates[n] for n in names if n not in free},
+                      feedforward=ahead.torques
+                      if ahead and "joints" in cfg.feedforward.to else None)
     st = cfg.stabiliser
     stab = add_stabiliser(mbs, handles[model.root], t, ik.pelvis_rotation, ik.pelvis_position,
                           stiffness=st.stiffness, damping=st.damping,
@@ -255,11 +269,33 @@ def run(model, ik, cfg, *, knee=None, solver=None, progress=print,
         mf = {m.name: np.interp(tk, ft, [f[m.name] for _, f in forces]) for m in muscles}
     return FDResult(tk, coords, feet, force, torque, completed, message, run.wall,
                     run.steps, run.newton, notes=notes, knee=kinematics, muscle_forces=mf,
+                    feedforward=ahead,
                     sensor_data=data,
                     knee_models=tuple((att.knee, att.suffix) for att, _, _ in attached),
                     solver_line=(run.solver_line() if completed or not run.completed
                                  else "stopped where the body fell (below)"), timers=split,
                     fell_at=fell_at)
+
+
+def _feedforward(model, bp, attached, ik, measured, cfg, handles, names, paths, free):
+    """The controllers' feed-forward of ``experiment.fd.feedforward`` (on the IK's clock), or
+    None (``kind: none``)."""
+    if cfg.feedforward.kind == "none":
+        return None
+    passive = {n: (float(handles[n].spec.stiffness), float(handles[n].spec.offset),
+                   float(handles[n].spec.damping)) for n in names}
+    knee_names = {c for _, c, _ in attached}
+    ahead = feedforward(model, bp.parts, [att for att, _, _ in attached], ik, measured,
+                        cfg.feedforward, passive=passive, muscle_paths=paths,
+                        muscle_coordinates=set(free) | (knee_names if paths else set()),
+                        gravity=DEFAULT_GRAVITY)
+    # In with the feet: over the settle the stabiliser still holds the body up, while the
+    # inverse dynamics has the plates carry it.
+    u = np.clip((ahead.time - ahead.time[0]) / cfg.settle, 0.0, 1.0) if cfg.settle > 0 else 1.0
+    ramp = u * u * (3.0 - 2.0 * u)
+    ahead.torques = {n: v * ramp for n, v in ahead.torques.items()}
+    ahead.forces = {n: v * ramp for n, v in ahead.forces.items()}
+    return ahead
 
 
 def solver_split(mbs, handles) -> dict:

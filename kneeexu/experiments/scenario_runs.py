@@ -128,11 +128,15 @@ def gait_fd(sc, path: Path, run_dir: Path, progress=print) -> list[Figure]:
     # What is scored after the forward dynamics is read and checked before it.
     implant = _implant_loads(sc, path)
     emg = _emg_channels(sc, path)
+    if sc.experiment.fd.feedforward.kind != "none" and sc.experiment.grf is None:
+        raise InputError("an inverse-dynamics feed-forward needs the trial's plates", file=path,
+                         key="experiment.fd.feedforward.kind",
+                         expected="none, or experiment.grf", got=sc.experiment.fd.feedforward.kind)
     t0 = time.perf_counter()
     ik = run_ik_study(sc, path, run_dir / "ik", progress)
     progress(f"IK done in {time.perf_counter() - t0:.1f} s; forward dynamics:")
     fd = fd_run.run(ik.model, ik.result, sc.experiment.fd, knee=ik.knee, solver=sc.solver,
-                    progress=progress)
+                    progress=progress, measured=ik.measured)
     cycle = sc.experiment.walk.cycle_time if sc.experiment.trial is None else None
     out = write_fd_outputs(run_dir, fd, ik.result, body_mass=ik.mass,
                            settle=sc.experiment.fd.settle, measured=ik.measured,

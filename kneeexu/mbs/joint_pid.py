@@ -42,6 +42,11 @@ class JointPID:
     reference: object   # (t, nu=0) -> the angle [rad] or its nu-th derivative (a spline)
     integral: float = 0.0
     time: float = 0.0
+    feedforward: object = None   # (t) -> a feed-forward torque [N·mm] (a spline), or None
+
+    def ahead(self, t: float) -> float:
+        """The feed-forward torque [N·mm] at t (0 without one)."""
+        return float(self.feedforward(t)) if self.feedforward is not None else 0.0
 
     def error(self, mbs, t: float) -> float:
         """q_ref(t) − q [rad] at the current state."""
@@ -50,16 +55,18 @@ class JointPID:
     def torque(self, mbs, t: float, rate: float) -> float:
         """The controller's torque [N·mm] on body b at the current state, joint rate [rad/s]."""
         return (self.p * self.error(mbs, t) + self.i * self.integral
-                + self.d * (float(self.reference(t, 1)) - rate))
+                + self.d * (float(self.reference(t, 1)) - rate) + self.ahead(t))
 
     def reset(self, t0: float) -> None:
         self.integral, self.time = 0.0, float(t0)
 
 
-def joint_pids(joints: dict[str, JointHandle], gains, time, angles: dict) -> list[JointPID]:
+def joint_pids(joints: dict[str, JointHandle], gains, time, angles: dict,
+               feedforward: dict | None = None) -> list[JointPID]:
     """Controllers on ``joints`` (name → handle, its spec giving the joint's own spring)
     tracking ``angles`` (name → (K,) [rad]) at ``time`` (K,) [s]; ``gains`` (P, I, D) in
-    N·mm/rad, N·mm/(rad·s), N·mm·s/rad."""
+    N·mm/rad, N·mm/(rad·s), N·mm·s/rad; ``feedforward``: name → (K,) a torque [N·mm] added to
+    the controller's (none where absent)."""
     p, i, d = (float(g) for g in gains)
     time = np.asarray(time, float)
     missing = [name for name in joints if name not in angles]
@@ -68,8 +75,11 @@ def joint_pids(joints: dict[str, JointHandle], gains, time, angles: dict) -> lis
     if not joints:
         return []
     references = Table(time, [angles[name] for name in joints]).columns()
+    ff = {n: v for n, v in (feedforward or {}).items() if n in joints}
+    ahead = dict(zip(ff, Table(time, list(ff.values())).columns())) if ff else {}
     return [JointPID(name, h, p, i, d, float(h.spec.stiffness), float(h.spec.offset),
-                     float(h.spec.damping), reference, time=float(time[0]))
+                     float(h.spec.damping), reference, time=float(time[0]),
+                     feedforward=ahead.get(name))
             for (name, h), reference in zip(joints.items(), references)]
 
 
@@ -89,4 +99,4 @@ def update_joint_pids(mbs, pids: list[JointPID], t_end: float) -> None:
         mbs.SetObjectParameter(spring, "offset", (c.k * c.q0 + c.p * q_ref) / k)
         mbs.SetObjectParameter(spring, "damping", damping)
         mbs.SetObjectParameter(spring, "velocityOffset", c.d * w_ref / damping if damping else 0.0)
-        mbs.SetObjectParameter(spring, "torque", -c.i * c.integral)
+        mbs.SetObjectParameter(spring, "torque", -c.i * c.integral - c.ahead(t_end))

@@ -8,7 +8,8 @@ ends on one segment only add a constant length.
 
 F = clip(P·(L − L_ref) + I·∫(L − L_ref) dt + D·(L̇ − L̇_ref), F_tone, F_max): a muscle pulls, never
 pushes (F_tone ≥ 0, its co-contraction tone, 0 unless given), and at most with its maximum
-isometric force; L_ref(t) is the length the IK recorded.
+isometric force; L_ref(t) is the length the IK recorded. A feed-forward force F_ff(t), where
+given (:mod:`kneeexu.experiments.gait_feedforward`), adds inside the clip.
 Newton sees F in each piece as a function of that piece's length and rate (Exudyn
 differentiates the user law); the other pieces' lengths enter from the last converged state,
 the reference at the step's end, and the integral is advanced between steps (explicit Euler),
@@ -60,6 +61,7 @@ class MusclePID:
     # length and rate, the integral, the reference at the step's end).
     offsets: list = field(default_factory=list)
     tone: float = 0.0
+    feedforward: object = None   # (t) -> the feed-forward force [N] (a spline), or None
     # The symbolic laws and their offset variables, once attached (kept alive here).
     symbolic: list = field(default_factory=list)
 
@@ -67,8 +69,12 @@ class MusclePID:
         """F [N] for a total length [mm] and rate [mm/s] at time t (the clipped PID)."""
         e = length - float(self.reference(t))
         e_dot = rate - float(self.reference(t, 1))
-        f = self.p * e + self.i * self.integral + self.d * e_dot
+        f = self.p * e + self.i * self.integral + self.d * e_dot + self.ahead(t)
         return min(max(f, self.tone), self.f_max)
+
+    def ahead(self, t: float) -> float:
+        """The feed-forward force [N] at t (0 without one)."""
+        return float(self.feedforward(t)) if self.feedforward is not None else 0.0
 
     def total(self) -> tuple[float, float]:
         return self.fixed_length + float(self.lengths.sum()), float(self.rates.sum())
@@ -110,21 +116,26 @@ def attach_muscle_laws(mbs, muscles: list[MusclePID]) -> None:
 
 
 def add_muscles(mbs, paths, handles, time, lengths: dict, *, gains,
-                tone: dict | None = None) -> list[MusclePID]:
+                tone: dict | None = None, feedforward: dict | None = None) -> list[MusclePID]:
     """Muscles on ``paths`` (MusclePath s whose segments are all in ``handles``) tracking
     ``lengths`` (name → (K,) [mm] at ``time`` (K,) [s]); ``gains(path)`` → (P, I, D);
-    ``tone``: name → the least force [N] a muscle pulls with (0 where not given)."""
+    ``tone``: name → the least force [N] a muscle pulls with (0 where not given);
+    ``feedforward``: name → (K,) a force [N] added to the PID's at ``time`` (none if absent)."""
     time, paths = np.asarray(time, float), list(paths)
     out = []
     if not paths:
         return out
     references = Table(time, [lengths[m.name] for m in paths]).columns()
+    ff = feedforward or {}
+    ahead = dict(zip([m.name for m in paths if m.name in ff],
+                     Table(time, [ff[m.name] for m in paths if m.name in ff]).columns()
+                     if any(m.name in ff for m in paths) else []))
     for m, reference in zip(paths, references):
         p, i, d = (float(g) for g in gains(m))
         mp = MusclePID(m.name, [], 0.0, p, i, d, float(m.max_force),
                        reference, time=float(time[0]),
                        tone=min(max(float((tone or {}).get(m.name, 0.0)), 0.0),
-                                float(m.max_force)))
+                                float(m.max_force)), feedforward=ahead.get(m.name))
         pieces = []
         for (sa, pa), (sb, pb) in zip(m.points, m.points[1:]):
             if sa == sb:
@@ -157,7 +168,7 @@ def update_muscles(mbs, muscles: list[MusclePID], t_end: float) -> None:
             m.integral += (length - float(m.reference(m.time))) * (t_end - m.time)
             m.time = t_end
         constant = (m.i * m.integral - m.p * float(m.reference(t_end))
-                    - m.d * float(m.reference(t_end, 1)))
+                    - m.d * float(m.reference(t_end, 1)) + m.ahead(t_end))
         m.offsets = [m.p * float(length - m.lengths[k]) + m.d * float(rate - m.rates[k])
                      + constant for k in range(len(m.pieces))]
         for (_, offset), value in zip(m.symbolic, m.offsets):

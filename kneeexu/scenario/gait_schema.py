@@ -175,6 +175,22 @@ class MuscleGains:
 
 
 @dataclass(frozen=True)
+class FeedForward:
+    """A feed-forward beside the PIDs (:mod:`kneeexu.experiments.gait_feedforward`): ``none``
+    (the source's PIDs alone) or ``inverse_dynamics`` (the moments the IK's motion needs under
+    the measured plates, the muscles' share by static optimisation). ``lowpass``: the cut-off
+    both the motion and the plates' force are filtered at; ``blend``: the fade where a foot
+    stands beside the plates (no feed-forward for the joints above it there); ``to``: which
+    controllers take it, the right leg's ``muscles`` (the source's proposal) and the torque-
+    driven ``joints``."""
+
+    kind: Literal["none", "inverse_dynamics"] = "none"
+    to: tuple[Literal["muscles", "joints"], ...] = ("muscles", "joints")
+    lowpass: float = field(default=6.0, metadata=_q("Hz", positive=True))
+    blend: float = field(default=0.05, metadata=_q("s", nonnegative=True))
+
+
+@dataclass(frozen=True)
 class ForwardDynamics:
     """Forward dynamics after the IK: every revolute torque-driven by the joint PID towards the
     IK's angles, the pelvis on the stabiliser, the floor on, the plates never applied.
@@ -190,6 +206,7 @@ class ForwardDynamics:
     joints: JointPIDGains = field(default_factory=JointPIDGains)
     stabiliser: Stabiliser = field(default_factory=Stabiliser)
     fall: Fall = field(default_factory=Fall)
+    feedforward: FeedForward = field(default_factory=FeedForward)
     step: float = field(default=1e-3, metadata=_q("s", positive=True))
     record_rate: float = field(default=100.0, metadata=_q("Hz", positive=True))
     # The first part of the run, where the feet settle from the IK's contact to the body's own

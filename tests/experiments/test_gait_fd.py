@@ -4,6 +4,7 @@ joints follow the IK, an anatomical knee (muscle-driven in the source) is refuse
 walk past the fall limit stops where it fell."""
 
 import dataclasses
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -11,7 +12,11 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from kneeexu import scenario
 from kneeexu.errors import InputError
+from kneeexu.body.inverse_dynamics import PointLoad, generalised_forces
+from kneeexu.body.parts import body_parts
 from kneeexu.experiments import gait_fd
+from kneeexu.experiments.gait_feedforward import body_motions, owners
+from kneeexu.mbs import DEFAULT_GRAVITY
 from kneeexu.experiments.gait_fall import turned
 from kneeexu.experiments.gait_ik_study import run_ik_study
 from kneeexu.paths import PROJECT_ROOT
@@ -163,3 +168,30 @@ def test_a_body_past_the_fall_limit_stops_there_and_says_where_it_began(walk):
     assert np.allclose(res.coordinates["hip_r_flexion"],
                        np.interp(res.time, fd.time, fd.coordinates["hip_r_flexion"]), atol=1e-6)
     assert "furthest from the IK:" in res.message and res.solver_line.startswith("stopped")
+
+
+def test_inverse_dynamics_of_the_walk_gives_back_the_torques_that_drove_it(walk):
+    """The forward dynamics knows every force: its motion and its own floor forces, put through
+    the inverse dynamics, give back each torque-driven joint's spring, damper and actuator
+    torque (the left leg and the trunk; the right leg's muscles are not joint torques)."""
+    sc, ik, fd = walk
+    data = fd.sensor_data
+    parts = body_parts(ik.model, floor=True).parts
+    loads = [PointLoad(key.split(":")[0], data[key][:, 1:],
+                       data[key.split(":")[0] + "/position"][:, 1:],
+                       data[key.replace("force_b", "torque_b")][:, 1:])
+             for key in data if key.endswith(":floor/force_b")]
+    t = data["pelvis/position"][:, 0]
+    tau, _ = generalised_forces(ik.model, body_motions(parts, SimpleNamespace(sensor_data=data)),
+                                owners(ik.model, parts, []), fd.coordinates, loads,
+                                rate=1.0 / float(np.median(np.diff(t))), cutoff=40.0,
+                                gravity=DEFAULT_GRAVITY)
+    inner = (t > t[0] + sc.experiment.fd.settle) & (t < t[-1] - 0.05)
+    # Measured: 2.6-5 % RMS of each torque (the filter's; 0.33 s of record at 100 Hz).
+    for name in ("hip_l_flexion", "hip_l_adduction", "knee_l_flexion", "ankle_l",
+                 "lumbar_flexion"):
+        applied = -data[f"{name}/torque"][:, 1]
+        scale = np.sqrt(np.mean(applied[inner] ** 2))
+        err = np.sqrt(np.mean((tau[name] - applied)[inner] ** 2))
+        assert scale > 1e3, name          # more than 1 N·m to check
+        assert err < 0.1 * scale, (name, err, scale)

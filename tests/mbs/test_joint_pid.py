@@ -18,9 +18,9 @@ K_JOINT, C_JOINT = 100.0 / DEG, 20.0 / DEG          # the joint's own spring and
 MASS, ARM = 1e-3, 300.0                              # 1 kg at 300 mm: a shank-like pendulum
 
 
-def _pendulum(reference, gains=(P, I, D), end=1.0, step=1e-3, start=0.0):
+def _pendulum(reference, gains=(P, I, D), end=1.0, step=1e-3, start=0.0, feedforward=None):
     """Hanging pendulum (arm along −y) about z under gravity, at rest at angle ``start``; the
-    PID tracks ``reference``."""
+    PID tracks ``reference``, with ``feedforward(t)`` [N·mm] added if given."""
     ground = RigidBodySpec("ground", 0.0, fixed=True)
     link = RigidBodySpec("link", MASS, com=(0.0, -ARM, 0.0), inertia=np.eye(3) * 1.0)
     spec = RevoluteSpec.about_global_axis("hinge", ground, link, (0, 0, 0), (0, 0, 1),
@@ -32,7 +32,8 @@ def _pendulum(reference, gains=(P, I, D), end=1.0, step=1e-3, start=0.0):
     mbs = sc.AddSystem()
     handles = build(mbs, Parts(bodies=(ground, link), revolutes=(spec,)), assemble=False)
     t = np.linspace(0.0, end, 1001)
-    pids = joint_pids({"hinge": handles["hinge"]}, gains, t, {"hinge": reference(t)})
+    pids = joint_pids({"hinge": handles["hinge"]}, gains, t, {"hinge": reference(t)},
+                      feedforward={"hinge": feedforward(t)} if feedforward else None)
     update_joint_pids(mbs, pids, 0.0)
 
     def pre_step(mbs, tt):
@@ -89,3 +90,18 @@ def test_the_integrals_one_step_lag_is_below_the_tracking_error():
     err = np.abs(_swing(t1) - q1)[t1 > 0.3].max()
     assert diff < 0.05 * err
     assert p1.integral == pytest.approx(p2.integral, rel=0.02, abs=1e-6)
+
+
+def test_a_feedforward_of_the_static_torque_takes_the_proportional_error_away():
+    """Held against gravity and the joint's spring by P alone, the pendulum sags by
+    static / P; given that static torque as its feed-forward, it sags by nothing."""
+    hold = 0.5
+    static = MASS * 9810.0 * ARM * np.sin(hold) + K_JOINT * hold
+    gains = (P, 0.0, 0.0)
+    ref = lambda t: np.full_like(t, hold)   # noqa: E731
+    t, q, _ = _pendulum(ref, gains=gains, end=0.5, start=hold)
+    late = t > 0.3
+    assert np.mean(hold - q[late]) == pytest.approx(static / P, rel=0.05)
+    t, q, _ = _pendulum(ref, gains=gains, end=0.5, start=hold,
+                        feedforward=lambda t: np.full_like(t, static))
+    assert np.abs(hold - q[late]).max() < 0.01 * static / P

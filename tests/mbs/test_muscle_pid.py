@@ -137,3 +137,32 @@ def test_a_tone_keeps_both_antagonists_pulling_and_the_angle_tracked():
     assert m.force(0.5, 100.1, 0.0) == pytest.approx(100.0)     # PID 40 N < tone
     assert m.force(0.5, 101.0, 0.0) == pytest.approx(400.0)
     assert m.force(0.5, 110.0, 0.0) == pytest.approx(F_MAX)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_a_feedforward_force_adds_inside_the_clip(compiled):
+    """At rest on its reference (no error), a muscle pulls its feed-forward; one asked to push
+    pulls nothing, one asked beyond its maximum pulls its maximum."""
+    ground = RigidBodySpec("ground", 0.0, fixed=True)
+    link = RigidBodySpec("link", MASS, com=(0.0, -ARM, 0.0), inertia=np.eye(3) * 1.0)
+    hinge = RevoluteSpec.about_global_axis("hinge", ground, link, (0, 0, 0), (0, 0, 1))
+    mbs = exu.SystemContainer().AddSystem()
+    handles = build(mbs, Parts(bodies=(ground, link), revolutes=(hinge,)), assemble=False)
+    t = np.linspace(0.0, 1.0, 11)
+    lengths = {p.name: _length(p, np.zeros_like(t)) for p in PATHS}
+    ff = {"front": np.where(t < 0.5, 120.0, -50.0), "back": np.full_like(t, 2.0 * F_MAX)}
+    muscles = add_muscles(mbs, PATHS, handles, t, lengths, gains=lambda m: GAINS,
+                          feedforward=ff)
+    mbs.Assemble()
+    if compiled:
+        attach_muscle_laws(mbs, muscles)
+    update_muscles(mbs, muscles, 0.2)
+    f = muscle_forces(muscles, 0.2)
+    assert f["front"] == pytest.approx(120.0, abs=1e-6) and f["back"] == F_MAX
+    for m in muscles:   # the law Newton sees, before its clip, carries the feed-forward
+        length, rate = m.total()
+        law = m.p * m.lengths[-1] + m.d * m.rates[-1] + m.offsets[-1]
+        pid = (m.p * (length - m.reference(0.2)) + m.d * (rate - m.reference(0.2, 1))
+               + m.i * m.integral)
+        assert law == pytest.approx(pid + ff[m.name][2], abs=1e-6)
+    assert muscle_forces(muscles, 0.9)["front"] == 0.0

@@ -1,0 +1,181 @@
+"""A feed-forward for the forward dynamics' controllers from inverse dynamics on the IK's motion
+and the measured plates: the scheme the source names its top-priority future work ("the moment
+required to move the model in an Inverse Dynamics simulation ... based on the moment arm ...
+may be used as a feedforward signal", thesis, Discussion). The PIDs then correct what the
+feed-forward misses instead of making every newton from a tracking error, which is what left
+the calf silent in mid stance and pulling 2.4 kN in pre-swing.
+
+- Joint torques: each torque-driven coordinate's inverse-dynamics moment, less what its own
+  spring and damper give at the reference angle and rate.
+- Muscles: the muscle-driven coordinates' moments (less their springs), shared among the
+  muscles by static optimisation (:mod:`kneeexu.body.muscle_share`).
+
+The inverse dynamics needs every force on a foot: where the IK's foot stands on the floor
+beside the plates (:func:`.gait_outputs.off_plate_spans`), the coordinates whose subtree holds
+that foot get no feed-forward, faded out and in over ``blend`` seconds; the PID alone drives
+them there, as without the feed-forward. The predicted ground force is then not blind of the
+plates: their force shaped the feed-forward (never applied to the body).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..body.inverse_dynamics import (BodyMotion, PointLoad, generalised_forces,
+                                     joint_coordinates, subtree)
+from ..body.knee_part import PATELLA, TIBIA
+from ..body.muscle_share import moment_arms, share
+from ..errors import InputError
+from ..io.grf import resampled
+from .gait_outputs import ik_floor_forces, off_plate_spans
+
+
+@dataclass
+class FeedForward:
+    """On the IK's clock ``time`` (K,) [s]: ``torques`` coordinate → (K,) the joint actuators'
+    feed-forward [N·mm]; ``forces`` muscle → (K,) [N]; ``moments`` coordinate → (K,) the
+    inverse-dynamics generalised force [N·mm]; ``unmet`` coordinate → (K,) what the muscles
+    could not make [N·mm]; ``weight`` coordinate → (K,) the share of the feed-forward applied
+    (0 where a foot in its subtree stood beside the plates); ``spans`` side → those spans."""
+
+    time: np.ndarray
+    torques: dict
+    forces: dict
+    moments: dict
+    unmet: dict
+    weight: dict
+    spans: dict = field(default_factory=dict)
+
+    def lines(self, body_mass: float) -> list[str]:
+        """Summary lines: the peak moments in N·m/kg and the muscles' unmet share."""
+        out = ["feed-forward: inverse dynamics on the IK's motion and the plates' force "
+               "(filtered alike), shared among the muscles by static optimisation"]
+        for side, spans in self.spans.items():
+            for a, b in spans:
+                out.append(f"feed-forward off for the joints above foot {side} at "
+                           f"{a:.3f}–{b:.3f} s (standing beside the plates)")
+        kg = body_mass * 1000.0
+        for name in sorted(self.unmet):
+            m = self.moments[name] * self.weight[name] / 1000.0
+            u = self.unmet[name] * self.weight[name] / 1000.0
+            rms = float(np.sqrt(np.mean(u ** 2)))
+            out.append(f"{name}: inverse-dynamics moment {m.min() / kg:+.2f} … "
+                       f"{m.max() / kg:+.2f} N·m/kg; the muscles leave {rms:.2f} N·m RMS unmet")
+        return out
+
+
+def body_motions(parts, ik) -> dict:
+    """Every moving body's recorded motion in the IK (its sensors) as a :class:`BodyMotion`."""
+    out = {}
+    d = ik.sensor_data
+    for b in parts.bodies:
+        if b.fixed or f"{b.name}/position" not in d:
+            continue
+        out[b.name] = BodyMotion(
+            b.mass, np.asarray(b.com, float), np.asarray(b.inertia, float),
+            d[f"{b.name}/rotation"][:, 1:].reshape(-1, 3, 3), d[f"{b.name}/position"][:, 1:],
+            d[f"{b.name}/velocity"][:, 1:], d[f"{b.name}/angular_velocity"][:, 1:])
+    return out
+
+
+def owners(model, parts, attached) -> dict:
+    """Body → the segment whose subtree carries it: segments themselves, the knee part's bones
+    their carrying segment, a spherical joint's dummies its child. The patella goes with the
+    shank: its tendon, nearly inextensible, ties it to the tibia, so a quadriceps pulling on it
+    turns the shank (with the thigh's it would have no moment arm about the knee)."""
+    out = {name: name for name in model.segments}
+    for att in attached:
+        out |= att.carried_by
+        out[att.name(PATELLA)] = att.carried_by[att.name(TIBIA)]
+    for j in model.joints:
+        for k in (1, 2):
+            out[f"{j.name}_dummy{k}"] = j.child
+    missing = [b.name for b in parts.bodies if not b.fixed and b.name not in out]
+    if missing:
+        raise InputError(f"no segment carries {', '.join(missing)} for the inverse dynamics",
+                         expected="segments, knee bones or joint dummies")
+    return out
+
+
+def _foot_segment(model, side: str) -> str:
+    """The foot segment of ``side`` the plates' force goes to: of the segments carrying that
+    side's skin parts, the one whose subtree holds the others (the rear foot)."""
+    parents = {b.parent for b in model.bushings
+               if b.child.startswith("skin_") and b.child.endswith(f"_{side}")}
+    if not parents:
+        raise InputError(f"the body has no skin under foot {side} for the plates' force",
+                         key="experiment.floor", expected="floor contact (skin parts)")
+    return max(parents, key=lambda s: len(subtree(model, s) & parents))
+
+
+def _fade(time, spans, blend: float) -> np.ndarray:
+    """1 outside ``spans``, 0 inside, linear over ``blend`` [s] on either side."""
+    w = np.ones(len(time))
+    for a, b in spans:
+        gap = np.maximum(a - time, time - b)   # < 0 inside the span
+        w = np.minimum(w, np.clip(gap / blend, 0.0, 1.0) if blend > 0 else (gap > 0) * 1.0)
+    return w
+
+
+def feedforward(model, parts, attached, ik, measured, cfg, *, passive: dict, muscle_paths,
+                muscle_coordinates, gravity) -> FeedForward:
+    """The feed-forward of ``cfg`` (``experiment.fd.feedforward``) for the IK result ``ik``
+    and the plates ``measured`` (:class:`kneeexu.io.grf.FootLoads`); ``passive``: coordinate →
+    (stiffness [N·mm/rad], offset [rad], damping [N·mm·s/rad]) of its own spring;
+    ``muscle_paths``: the driven muscles; ``muscle_coordinates``: the coordinates they drive."""
+    if measured is None:
+        raise InputError("an inverse-dynamics feed-forward needs the measured plates",
+                         key="experiment.fd.feedforward.kind",
+                         expected="none, or experiment.grf with the trial's plates")
+    t = np.asarray(ik.time, float)
+    rate = 1.0 / float(np.median(np.diff(t)))
+    motions = body_motions(parts, ik)
+    owner = owners(model, parts, attached)
+    plates = resampled(measured, t)
+    floor = ik_floor_forces(ik)
+    loads, spans = [], {}
+    for side in ("r", "l"):
+        if side not in plates.force:
+            continue
+        seg = _foot_segment(model, side)
+        loads.append(PointLoad(seg, plates.force[side], plates.cop[side]))
+        ik_v = (np.interp(t, *floor[side]) if side in floor else np.zeros(len(t)))
+        spans[side] = off_plate_spans(t, plates.force[side][:, 1], ik_v)
+    angles = {n: np.asarray(v, float) for n, v in ik.coordinates.items()}
+    moments, frames = generalised_forces(model, motions, owner, angles, loads, rate=rate,
+                                         cutoff=cfg.lowpass, gravity=gravity)
+    weight = {}
+    for j in model.joints:
+        below = subtree(model, j.child)
+        w = np.ones(len(t))
+        for side, s in spans.items():
+            if _foot_segment(model, side) in below:
+                w = np.minimum(w, _fade(t, s, cfg.blend))
+        for name, _ in joint_coordinates(j):
+            weight[name] = w
+
+    def active(name):   # the moment the actuators (or muscles) make: less the joint's spring
+        k, q0, c = passive.get(name, (0.0, 0.0, 0.0))
+        q = angles[name]
+        return moments[name] + k * (q - q0) + c * np.gradient(q, t)
+
+    torques = {n: active(n) * weight[n] for n in moments
+               if n in angles and n not in muscle_coordinates}
+    forces, unmet = {}, {}
+    if muscle_paths:
+        coords = []
+        for j in model.joints:
+            for k, (name, _) in enumerate(joint_coordinates(j)):
+                if name in muscle_coordinates:
+                    coords.append((j.name, k, subtree(model, j.child), name))
+        poses = {n: (m.rotation, m.position) for n, m in motions.items()}
+        arms = moment_arms(muscle_paths, poses, owner, frames, [c[:3] for c in coords])
+        need = np.column_stack([active(c[3]) for c in coords])
+        f, left = share(arms, need, [m.max_force for m in muscle_paths])
+        # A muscle crossing a foot beside the plates: the same fade as its coordinates.
+        w = np.min(np.column_stack([weight[c[3]] for c in coords]), axis=1)
+        forces = {m.name: f[:, i] * w for i, m in enumerate(muscle_paths)}
+        unmet = {c[3]: left[:, i] for i, c in enumerate(coords)}
+    return FeedForward(t, torques, forces, moments, unmet, weight, spans)
