@@ -31,6 +31,10 @@ from ..errors import InputError
 from ..io.grf import resampled
 from .gait_outputs import ik_floor_forces, off_plate_spans
 
+# Two stretches of one foot on the floor beside the plates closer than this are one stance: a
+# swing lasts about 40 % of a stride (Perry & Burnfield 2010), 0.4 s at a 1 s stride.
+MIN_SWING = 0.3  # s
+
 
 @dataclass
 class FeedForward:
@@ -110,6 +114,18 @@ def _foot_segment(model, side: str) -> str:
     return max(parents, key=lambda s: len(subtree(model, s) & parents))
 
 
+def _merged(spans, gap: float) -> list[tuple[float, float]]:
+    """``spans`` [s] with those less than ``gap`` apart joined: one stance beside the plates,
+    where the IK's foot, held by its markers, floats clear of the floor for a while."""
+    out: list[tuple[float, float]] = []
+    for a, b in sorted(spans):
+        if out and a - out[-1][1] < gap:
+            out[-1] = (out[-1][0], max(out[-1][1], b))
+        else:
+            out.append((a, b))
+    return out
+
+
 def _fade(time, spans, blend: float) -> np.ndarray:
     """1 outside ``spans``, 0 inside, linear over ``blend`` [s] on either side."""
     w = np.ones(len(time))
@@ -142,7 +158,7 @@ def feedforward(model, parts, attached, ik, measured, cfg, *, passive: dict, mus
         seg = _foot_segment(model, side)
         loads.append(PointLoad(seg, plates.force[side], plates.cop[side]))
         ik_v = (np.interp(t, *floor[side]) if side in floor else np.zeros(len(t)))
-        spans[side] = off_plate_spans(t, plates.force[side][:, 1], ik_v)
+        spans[side] = _merged(off_plate_spans(t, plates.force[side][:, 1], ik_v), MIN_SWING)
     angles = {n: np.asarray(v, float) for n, v in ik.coordinates.items()}
     moments, frames = generalised_forces(model, motions, owner, angles, loads, rate=rate,
                                          cutoff=cfg.lowpass, gravity=gravity)

@@ -9,7 +9,7 @@ from kneeexu.body import describe_body
 from kneeexu.body.knee_part import attach_knee
 from kneeexu.body.parts import body_parts
 from kneeexu.errors import InputError
-from kneeexu.experiments.gait_feedforward import _fade, feedforward, owners
+from kneeexu.experiments.gait_feedforward import _fade, _merged, feedforward, owners
 from kneeexu.experiments.scenario_runs import gait_fd as gait_fd_run
 from kneeexu.knee import describe_knee
 from kneeexu.paths import PROJECT_ROOT
@@ -24,6 +24,12 @@ def test_the_fade_is_zero_inside_a_span_and_linear_over_the_blend():
     assert w[np.searchsorted(t, 0.52)] == pytest.approx(0.4)
     assert np.all(w[(t <= 0.35) | (t >= 0.55)] == 1.0)
     assert np.all(_fade(t, [], 0.05) == 1.0)
+
+
+def test_stretches_of_one_stance_closer_than_a_swing_are_one():
+    assert _merged([(0.26, 0.56), (0.81, 0.88), (2.34, 2.57)], 0.3) == [(0.26, 0.88),
+                                                                         (2.34, 2.57)]
+    assert _merged([(0.8, 0.9), (0.0, 0.35)], 0.3) == [(0.0, 0.35), (0.8, 0.9)]
 
 
 def test_without_plates_the_feedforward_is_refused_naming_the_key(tmp_path):
