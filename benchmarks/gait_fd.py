@@ -59,7 +59,8 @@ PHASES = ("contacts", "other model", "linear solver", "python hooks", "rest")
 def _fd(sc, ik, compiled=True, newton=None):
     solver = dataclasses.replace(sc.solver, newton=newton) if newton else sc.solver
     res = gait_fd.run(ik.model, ik.result, sc.experiment.fd, knee=ik.knee, solver=solver,
-                      progress=lambda s: None, timers=True, compiled_muscles=compiled)
+                      progress=lambda s: None, timers=True, compiled_muscles=compiled,
+                      measured=ik.measured)
     span = float(res.time[-1] - res.time[0])
     split = dict(res.timers)
     split["rest"] = max(res.wall - sum(v for k, v in split.items() if k != "total"), 0.0)

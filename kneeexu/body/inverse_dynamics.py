@@ -83,6 +83,27 @@ def _wrenches(motion: BodyMotion, dt: float, rate: float, cutoff: float, gravity
     return motion.position + com, motion.mass * (a - np.asarray(gravity, float)), spin
 
 
+def root_residual(model: BodyModel, motions: dict, owner: dict, loads: list[PointLoad], *,
+                  rate: float, cutoff: float, gravity) -> tuple[np.ndarray, np.ndarray]:
+    """The force (K, 3) [N] and moment (K, 3) [N·mm, about the root's origin] that the
+    recorded motion needs on the root beyond gravity and ``loads``: zero if the loads and the
+    motion agree with the model's masses (OpenSim's residual actuators carry it)."""
+    dt = 1.0 / rate
+    p = motions[model.root].position
+    force, moment = np.zeros_like(p), np.zeros_like(p)
+    for name, m in motions.items():
+        c, f, spin = _wrenches(m, dt, rate, cutoff, gravity)
+        force += f
+        moment += np.cross(c - p, f) + spin
+    for ld in loads:
+        f = lowpass(np.nan_to_num(ld.force), rate, cutoff)
+        force -= f
+        moment -= np.cross(np.nan_to_num(ld.point) - p, f)
+        if ld.torque is not None:
+            moment -= lowpass(np.nan_to_num(ld.torque), rate, cutoff)
+    return force, moment
+
+
 def subtree(model: BodyModel, segment: str) -> set[str]:
     """``segment`` and every segment below it (joints, welds and skin bushings)."""
     out, todo = set(), [segment]

@@ -292,7 +292,7 @@ def _feedforward(model, bp, attached, ik, measured, cfg, handles, names, paths, 
     # In with the feet: over the settle the stabiliser still holds the body up, while the
     # inverse dynamics has the plates carry it.
     u = np.clip((ahead.time - ahead.time[0]) / cfg.settle, 0.0, 1.0) if cfg.settle > 0 else 1.0
-    ramp = u * u * (3.0 - 2.0 * u)
+    ramp = cfg.feedforward.gain * u * u * (3.0 - 2.0 * u)
     ahead.torques = {n: v * ramp for n, v in ahead.torques.items()}
     ahead.forces = {n: v * ramp for n, v in ahead.forces.items()}
     return ahead

@@ -15,6 +15,7 @@ from ..io.grf import resampled
 from ..io.mot import Table, write_mot
 from ..results import Channel, write_table
 from . import grf_phases
+from .gait_feedforward import write_feedforward
 from .gait_knee_loads import gait_phase, write_knee_loads
 from .invivo import stance_span, write_invivo
 from .plate_weight import plate_weight
@@ -153,6 +154,8 @@ def write_fd_outputs(run_dir: Path, fd, ik, *, body_mass: float, settle: float,
                 paths |= {f"invivo_{k}": v for k, v in p.items()}
                 knee_lines += lines_k
                 knee_figures |= figs
+    if fd.feedforward is not None:
+        paths |= write_feedforward(run_dir, fd.feedforward, body_mass)
     if fd.muscle_forces:
         # OpenSim's storage of actuator forces (N), one column per muscle.
         paths["muscles"] = write_mot(run_dir / "muscle_forces.sto", Table(

@@ -24,12 +24,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..body.inverse_dynamics import (BodyMotion, PointLoad, generalised_forces,
-                                     joint_coordinates, subtree)
+                                     joint_coordinates, root_residual, subtree)
 from ..body.knee_part import PATELLA, TIBIA
 from ..body.muscle_share import moment_arms, share
+from .. import plots
 from ..errors import InputError
 from ..io.grf import resampled
-from .gait_outputs import ik_floor_forces, off_plate_spans
+from ..io.mot import Table, write_mot
+from ..units import from_internal
+from .gait_outputs import SAGITTAL, ik_floor_forces, off_plate_spans
 
 # Two stretches of one foot on the floor beside the plates closer than this are one stance: a
 # swing lasts about 40 % of a stride (Perry & Burnfield 2010), 0.4 s at a 1 s stride.
@@ -51,6 +54,10 @@ class FeedForward:
     unmet: dict
     weight: dict
     spans: dict = field(default_factory=dict)
+    # What the motion needs on the pelvis beyond gravity and the plates (K, 3) [N], [N·mm]:
+    # the stabiliser is left to carry it, as OpenSim's residual actuators are.
+    residual_force: np.ndarray | None = None
+    residual_moment: np.ndarray | None = None
 
     def lines(self, body_mass: float) -> list[str]:
         """Summary lines: the peak moments in N·m/kg and the muscles' unmet share."""
@@ -60,6 +67,16 @@ class FeedForward:
             for a, b in spans:
                 out.append(f"feed-forward off for the joints above foot {side} at "
                            f"{a:.3f}–{b:.3f} s (standing beside the plates)")
+        if self.residual_force is not None:
+            seen = np.ones(len(self.time), bool)
+            for spans in self.spans.values():
+                seen &= _fade(self.time, spans, 0.0) > 0.0
+            f = np.sqrt(np.mean(self.residual_force[seen] ** 2, axis=0))
+            m = np.sqrt(np.mean(self.residual_moment[seen] ** 2, axis=0)) / 1000.0
+            out.append("residual on the pelvis (the motion against gravity and the plates, "
+                       "RMS where no foot stands beside them): force x/y/z "
+                       + " / ".join(f"{v:.0f}" for v in f) + " N, moment "
+                       + " / ".join(f"{v:.1f}" for v in m) + " N·m; the stabiliser carries it")
         kg = body_mass * 1000.0
         for name in sorted(self.unmet):
             m = self.moments[name] * self.weight[name] / 1000.0
@@ -194,4 +211,33 @@ def feedforward(model, parts, attached, ik, measured, cfg, *, passive: dict, mus
         w = np.min(np.column_stack([weight[c[3]] for c in coords]), axis=1)
         forces = {m.name: f[:, i] * w for i, m in enumerate(muscle_paths)}
         unmet = {c[3]: left[:, i] for i, c in enumerate(coords)}
-    return FeedForward(t, torques, forces, moments, unmet, weight, spans)
+    force, moment = root_residual(model, motions, owner, loads, rate=rate, cutoff=cfg.lowpass,
+                                  gravity=gravity)
+    return FeedForward(t, torques, forces, moments, unmet, weight, spans, force, moment)
+
+
+def write_feedforward(run_dir, ff: FeedForward, body_mass: float) -> dict:
+    """``inverse_dynamics.sto`` (every coordinate's moment [N·m], OpenSim's columns
+    ``<coordinate>_moment``), ``feedforward_forces.sto`` (the muscles' share [N]) and a PNG
+    of the legs' sagittal moments in N·m/kg."""
+    paths = {"inverse_dynamics": write_mot(run_dir / "inverse_dynamics.sto", Table(
+        ff.time, {f"{n}_moment": from_internal(v, "N*m") for n, v in ff.moments.items()},
+        in_degrees=False, header={"name": "inverse_dynamics", "Units": "N*m"}))}
+    if ff.forces:
+        paths["feedforward_forces"] = write_mot(run_dir / "feedforward_forces.sto", Table(
+            ff.time, dict(ff.forces), in_degrees=False,
+            header={"name": "feedforward_forces", "Units": "N"}))
+    kg = from_internal(body_mass, "kg")
+    groups = {}
+    for side in ("r", "l"):
+        for pattern in SAGITTAL:
+            name = pattern.format(s=side)
+            if name in ff.moments:
+                groups[name] = {"inverse dynamics": (
+                    ff.time, from_internal(ff.moments[name], "N*m") / kg),
+                    "applied share": (ff.time, from_internal(
+                        ff.moments[name] * ff.weight[name], "N*m") / kg)}
+    paths["inverse_dynamics_png"] = plots.panels(
+        run_dir / "inverse_dynamics.png", groups, xlabel="time [s]", ylabel="moment [N·m/kg]",
+        title="inverse-dynamics moments (IK motion, plates), and the share fed forward")
+    return paths

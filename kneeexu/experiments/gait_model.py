@@ -142,7 +142,7 @@ class GaitModel:
         ik = self.ik()
         knee = describe_knee(sc)
         fd = gait_fd.run(ik.model, ik.result, sc.experiment.fd, knee=knee, solver=sc.solver,
-                         progress=lambda _m: None)
+                         progress=lambda _m: None, measured=ik.measured)
         if not fd.completed and not keep_failed:
             raise SimulationFailed(fd.message, time_reached=float(fd.time[-1]), attempts=[],
                                    culprit="", sensor_data={}, steps_taken=fd.steps,

@@ -182,12 +182,13 @@ class FeedForward:
     both the motion and the plates' force are filtered at; ``blend``: the fade where a foot
     stands beside the plates (no feed-forward for the joints above it there); ``to``: which
     controllers take it, the right leg's ``muscles`` (the source's proposal) and the torque-
-    driven ``joints``."""
+    driven ``joints``; ``gain``: the share of it they take."""
 
     kind: Literal["none", "inverse_dynamics"] = "none"
     to: tuple[Literal["muscles", "joints"], ...] = ("muscles", "joints")
     lowpass: float = field(default=6.0, metadata=_q("Hz", positive=True))
     blend: float = field(default=0.05, metadata=_q("s", nonnegative=True))
+    gain: float = field(default=1.0, metadata=_q("1", nonnegative=True))
 
 
 @dataclass(frozen=True)

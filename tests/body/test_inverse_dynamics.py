@@ -9,7 +9,7 @@ from scipy.spatial.transform import Rotation
 from kneeexu.body import describe_body
 from kneeexu.body.ellipsoid import Ellipsoid
 from kneeexu.body.inverse_dynamics import (BodyMotion, PointLoad, generalised_forces, lowpass,
-                                           subtree)
+                                           root_residual, subtree)
 from kneeexu.body.kinematics import coordinates, point_positions, segment_poses
 from kneeexu.body.model import BodyModel, Joint, Segment
 from kneeexu.errors import InputError
@@ -117,3 +117,22 @@ def test_a_coordinate_whose_subtree_holds_no_load_only_carries_its_subtrees_weig
 def test_a_cutoff_above_half_the_rate_is_refused():
     with pytest.raises(InputError, match="half the record rate"):
         lowpass(np.zeros((20, 3)), 100.0, 60.0)
+
+
+def test_a_body_at_rest_on_its_weight_under_its_centre_of_mass_leaves_no_residual(body):
+    names = [n for n, _ in coordinates(body)]
+    k = 16
+    poses = _poses(body, {n: 0.1 for n in names}, k)
+    motions = _static_motions(body, poses, k)
+    mass = sum(s.mass for s in body.segments.values())
+    com = sum(s.mass * point_positions(poses, n, s.com) for n, s in body.segments.items()) / mass
+    floor = com.copy()
+    floor[:, 1] = 0.0
+    load = PointLoad("rear_foot_r", np.tile([0.0, -mass * GRAVITY, 0.0], (k, 1)), floor)
+    force, moment = root_residual(body, motions, {}, [load], rate=100.0, cutoff=6.0, gravity=G)
+    assert np.abs(force).max() < 1e-6
+    assert np.abs(moment).max() < 1e-6
+    # Without the floor the root needs the whole weight, up, and its moment about the root.
+    force, moment = root_residual(body, motions, {}, [], rate=100.0, cutoff=6.0, gravity=G)
+    np.testing.assert_allclose(force, np.tile([0.0, -mass * GRAVITY, 0.0], (k, 1)), atol=1e-9)
+    np.testing.assert_allclose(moment, np.cross(com - poses["pelvis"][1], force), atol=1e-6)
