@@ -71,12 +71,17 @@ class FeedForward:
             seen = np.ones(len(self.time), bool)
             for spans in self.spans.values():
                 seen &= _fade(self.time, spans, 0.0) > 0.0
-            f = np.sqrt(np.mean(self.residual_force[seen] ** 2, axis=0))
-            m = np.sqrt(np.mean(self.residual_moment[seen] ** 2, axis=0)) / 1000.0
-            out.append("residual on the pelvis (the motion against gravity and the plates, "
-                       "RMS where no foot stands beside them): force x/y/z "
-                       + " / ".join(f"{v:.0f}" for v in f) + " N, moment "
-                       + " / ".join(f"{v:.1f}" for v in m) + " N·m; the stabiliser carries it")
+            if not seen.any():
+                out.append("residual on the pelvis: not known (a foot stands beside the "
+                           "plates throughout)")
+            else:
+                f = np.sqrt(np.mean(self.residual_force[seen] ** 2, axis=0))
+                m = np.sqrt(np.mean(self.residual_moment[seen] ** 2, axis=0)) / 1000.0
+                out.append("residual on the pelvis (the motion against gravity and the "
+                           "plates, RMS where no foot stands beside them): force x/y/z "
+                           + " / ".join(f"{v:.0f}" for v in f) + " N, moment "
+                           + " / ".join(f"{v:.1f}" for v in m)
+                           + " N·m; the stabiliser carries it")
         kg = body_mass * 1000.0
         for name in sorted(self.unmet):
             m = self.moments[name] * self.weight[name] / 1000.0

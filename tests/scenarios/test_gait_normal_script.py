@@ -58,3 +58,23 @@ def test_jw_script_scores_his_implant_knee_against_its_measurement(tmp_path, gc4
     assert "meniscus carries" not in summary
     # His EMG timed beside the model's muscle forces, one row per channel.
     assert "| vaslat | vaslat_r |" in summary and "| gmax | glmax1_r+glmax2_r+glmax3_r |" in summary
+
+
+def test_jw_feedforward_script_writes_the_inverse_dynamics_and_feeds_it_forward(tmp_path,
+                                                                                 gc4_jw):
+    """The same short window with the inverse-dynamics feed-forward: the moments and the
+    muscles' share are written (OpenSim storage files) and reach the muscles."""
+    script = load_script("gait_normal")
+    run = script.main(script.HERE / "gait_normal_jw_feedforward.yaml", run="short",
+                      root=tmp_path, progress=lambda s: None,
+                      overrides={"experiment": {"start_time": 1.65, "end_time": 1.80}})
+    moments = read_mot(run / "inverse_dynamics.sto")
+    assert {"knee_r_moment", "ankle_r_moment", "hip_l_flexion_moment"} <= set(moments.columns)
+    share = read_mot(run / "feedforward_forces.sto")
+    assert len(share.columns) == 44 and min(v.min() for v in share.columns.values()) >= 0.0
+    # His right loading response (heel strike 1.68 s) needs a knee extensor moment, which the
+    # share gives the vasti.
+    assert share.column("vaslat_r").max() > 50.0
+    assert (run / "inverse_dynamics.png").is_file()
+    summary = (run / "summary.md").read_text()
+    assert "feed-forward: inverse dynamics" in summary and "residual on the pelvis" in summary
