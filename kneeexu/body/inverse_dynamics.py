@@ -104,17 +104,6 @@ def root_residual(model: BodyModel, motions: dict, owner: dict, loads: list[Poin
     return force, moment
 
 
-def subtree(model: BodyModel, segment: str) -> set[str]:
-    """``segment`` and every segment below it (joints, welds and skin bushings)."""
-    out, todo = set(), [segment]
-    while todo:
-        s = todo.pop()
-        out.add(s)
-        todo += [j.child for j in model.joints if j.parent == s]
-        todo += [b.child for b in model.bushings if b.parent == s]
-    return out
-
-
 def joint_coordinates(joint) -> list[tuple[str, np.ndarray]]:
     """(name, axis in the build pose) of each revolute of ``joint`` in chain order; the
     anatomical knee as its hinge about the first axis (as :mod:`.kinematics` takes it)."""
@@ -149,7 +138,7 @@ def generalised_forces(model: BodyModel, motions: dict, owner: dict, angles: dic
         if j.parent not in motions:
             raise InputError(f"joint '{j.name}': no recorded motion of its parent '{j.parent}'",
                              key="inverse dynamics", expected="every segment's motion")
-        below = subtree(model, j.child)
+        below = model.subtree(j.child)
         rp = motions[j.parent].rotation
         origin = np.asarray(model.segments[j.parent].origin, float)
         p = motions[j.parent].position + np.einsum(

@@ -173,16 +173,6 @@ def carried_poses(attached: AttachedKnee, model: BodyModel, poses: dict, velocit
     return out_p, out_v
 
 
-def _descendants(model: BodyModel, segment: str) -> list[str]:
-    out, todo = [], [segment]
-    while todo:
-        s = todo.pop()
-        out.append(s)
-        todo += [j.child for j in model.joints if j.parent == s]
-        todo += [b.child for b in model.bushings if b.parent == s]
-    return out
-
-
 def settled_start(attached: AttachedKnee, model: BodyModel, poses: dict, velocities: dict,
                   settled: dict) -> tuple[dict, dict]:
     """Start poses with the knee in ``settled`` (knee body → (R, t) in the knee's own frame,
@@ -212,7 +202,7 @@ def settled_start(attached: AttachedKnee, model: BodyModel, poses: dict, velocit
     p_s = p_tib + r_s @ (np.asarray(model.segments[shank].origin) - p_tb)
     r_old, p_old = (np.asarray(x, float) for x in poses[shank])
     dr = r_s @ r_old.T
-    for seg in _descendants(model, shank):
+    for seg in sorted(model.subtree(shank)):
         r, t = (np.asarray(x, float) for x in poses[seg])
         out_p[seg] = (dr @ r, p_s + dr @ (t - p_old))
     out_v = dict(velocities)

@@ -150,3 +150,13 @@ class BodyModel:
 
     def children(self, segment: str) -> list[Joint]:
         return [j for j in self.joints if j.parent == segment]
+
+    def subtree(self, segment: str) -> set[str]:
+        """``segment`` and every segment below it (joints, welds and skin bushings)."""
+        out, todo = set(), [segment]
+        while todo:
+            s = todo.pop()
+            out.add(s)
+            todo += [j.child for j in self.joints if j.parent == s]
+            todo += [b.child for b in self.bushings if b.parent == s]
+        return out

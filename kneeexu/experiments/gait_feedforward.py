@@ -23,11 +23,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import plots
 from ..body.inverse_dynamics import (BodyMotion, PointLoad, generalised_forces,
-                                     joint_coordinates, root_residual, subtree)
+                                     joint_coordinates, root_residual)
 from ..body.knee_part import PATELLA, TIBIA
 from ..body.muscle_share import moment_arms, share
-from .. import plots
 from ..errors import InputError
 from ..io.grf import resampled
 from ..io.mot import Table, write_mot
@@ -133,7 +133,7 @@ def _foot_segment(model, side: str) -> str:
     if not parents:
         raise InputError(f"the body has no skin under foot {side} for the plates' force",
                          key="experiment.floor", expected="floor contact (skin parts)")
-    return max(parents, key=lambda s: len(subtree(model, s) & parents))
+    return max(parents, key=lambda s: len(model.subtree(s) & parents))
 
 
 def _merged(spans, gap: float) -> list[tuple[float, float]]:
@@ -186,7 +186,7 @@ def feedforward(model, parts, attached, ik, measured, cfg, *, passive: dict, mus
                                          cutoff=cfg.lowpass, gravity=gravity)
     weight = {}
     for j in model.joints:
-        below = subtree(model, j.child)
+        below = model.subtree(j.child)
         w = np.ones(len(t))
         for side, s in spans.items():
             if _foot_segment(model, side) in below:
@@ -207,7 +207,7 @@ def feedforward(model, parts, attached, ik, measured, cfg, *, passive: dict, mus
         for j in model.joints:
             for k, (name, _) in enumerate(joint_coordinates(j)):
                 if name in muscle_coordinates:
-                    coords.append((j.name, k, subtree(model, j.child), name))
+                    coords.append((j.name, k, model.subtree(j.child), name))
         poses = {n: (m.rotation, m.position) for n, m in motions.items()}
         arms = moment_arms(muscle_paths, poses, owner, frames, [c[:3] for c in coords])
         need = np.column_stack([active(c[3]) for c in coords])

@@ -9,7 +9,7 @@ from scipy.spatial.transform import Rotation
 from kneeexu.body import describe_body
 from kneeexu.body.ellipsoid import Ellipsoid
 from kneeexu.body.inverse_dynamics import (BodyMotion, PointLoad, generalised_forces, lowpass,
-                                           root_residual, subtree)
+                                           root_residual)
 from kneeexu.body.kinematics import coordinates, point_positions, segment_poses
 from kneeexu.body.model import BodyModel, Joint, Segment
 from kneeexu.errors import InputError
@@ -107,7 +107,7 @@ def test_a_coordinate_whose_subtree_holds_no_load_only_carries_its_subtrees_weig
                                      rate=100.0, cutoff=6.0, gravity=G)
     # Standing straight, the left hip's flexion carries the moment of the whole leg's weight
     # about the hip centre, about the hip's flexion axis.
-    leg = subtree(body, "thigh_l")
+    leg = body.subtree("thigh_l")
     centre, axes = frames["hip_l"]
     m = sum(np.cross(point_positions(poses, s, body.segments[s].com) - centre,
                      body.segments[s].mass * -G) for s in leg)

@@ -5,8 +5,7 @@ import numpy as np
 import pytest
 
 from kneeexu.body import describe_body
-from kneeexu.body.inverse_dynamics import (BodyMotion, generalised_forces, joint_coordinates,
-                                           subtree)
+from kneeexu.body.inverse_dynamics import BodyMotion, generalised_forces, joint_coordinates
 from kneeexu.body.kinematics import coordinates, segment_poses
 from kneeexu.body.muscle_share import moment_arms, share
 from kneeexu.body.muscles import MusclePath, path_lengths
@@ -43,7 +42,7 @@ def test_moment_arms_are_minus_the_length_change_per_radian(body):
     for j in body.joints:
         if j.name in ("hip_r", "knee_r"):
             for k, (name, _) in enumerate(joint_coordinates(j)):
-                coords.append((j.name, k, subtree(body, j.child), name))
+                coords.append((j.name, k, body.subtree(j.child), name))
     arms = moment_arms(paths, {n: p for n, p in poses.items()}, {}, frames,
                        [c[:3] for c in coords])
     h = 1e-6
