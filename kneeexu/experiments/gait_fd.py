@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import exudyn as exu
 import numpy as np
+from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
 from ..body.knee_part import attach_knee, on_knee_patella
@@ -188,6 +189,11 @@ def run(model, ik, cfg, *, knee=None, solver=None, progress=print,
                           stiffness=st.stiffness, damping=st.damping,
                           rotational_stiffness=st.rotational_stiffness,
                           rotational_damping=st.rotational_damping)
+    if ahead is not None and "stabiliser" in cfg.feedforward.to:
+        stab.feedforward = CubicSpline(t, np.column_stack(
+            [ahead.residual_force, ahead.residual_moment]) * ahead.residual_weight[:, None],
+            axis=0)
+        follow_stabiliser(mbs, stab, 0.0)
     assemble_system(mbs, handles)
     if compiled_muscles:
         attach_muscle_laws(mbs, muscles)
@@ -295,6 +301,7 @@ def _feedforward(model, bp, attached, ik, measured, cfg, handles, names, paths, 
     ramp = cfg.feedforward.gain * u * u * (3.0 - 2.0 * u)
     ahead.torques = {n: v * ramp for n, v in ahead.torques.items()}
     ahead.forces = {n: v * ramp for n, v in ahead.forces.items()}
+    ahead.residual_weight = ahead.residual_weight * ramp
     return ahead
 
 

@@ -58,6 +58,7 @@ class FeedForward:
     # the stabiliser is left to carry it, as OpenSim's residual actuators are.
     residual_force: np.ndarray | None = None
     residual_moment: np.ndarray | None = None
+    residual_weight: np.ndarray | None = None   # (K,) 0 where a foot stands beside the plates
 
     def lines(self, body_mass: float) -> list[str]:
         """Summary lines: the peak moments in N·m/kg and the muscles' unmet share."""
@@ -218,7 +219,11 @@ def feedforward(model, parts, attached, ik, measured, cfg, *, passive: dict, mus
         unmet = {c[3]: left[:, i] for i, c in enumerate(coords)}
     force, moment = root_residual(model, motions, owner, loads, rate=rate, cutoff=cfg.lowpass,
                                   gravity=gravity)
-    return FeedForward(t, torques, forces, moments, unmet, weight, spans, force, moment)
+    everywhere = np.ones(len(t))
+    for s in spans.values():
+        everywhere = np.minimum(everywhere, _fade(t, s, cfg.blend))
+    return FeedForward(t, torques, forces, moments, unmet, weight, spans, force, moment,
+                       everywhere)
 
 
 def write_feedforward(run_dir, ff: FeedForward, body_mass: float) -> dict:

@@ -9,7 +9,9 @@ Both are set before each step from the record at the step's end; as with the mar
 (:mod:`.marker_bushings`), loads d·v_target and d_r·ω_target make the dampers act on the
 velocity relative to the record. While the body settles onto its own feet at the start of a
 run (the IK's marker bushings carried part of its weight), the vertical axis may be held too
-and let go smoothly (``vertical``).
+and let go smoothly (``vertical``). A feed-forward wrench, where given, is added to the same
+loads: the residual an inverse dynamics leaves on the pelvis, carried as OpenSim's residual
+actuators carry it.
 """
 
 from __future__ import annotations
@@ -42,6 +44,20 @@ class Stabiliser:
     vertical: float = 0.0
     # The record's position (3,) [mm] and rotation (3, 3) last set by follow_stabiliser.
     reference: tuple | None = None
+    # (t) -> (6,) a feed-forward force [N] and torque [N·mm] on the pelvis, global (the
+    # residual an inverse dynamics leaves there), or None; never along the free axis.
+    feedforward: object = None
+
+    def ahead(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """The feed-forward force (…, 3) [N] (0 along the free axis) and torque (…, 3) [N·mm]
+        at ``t`` (scalar or (K,)); zeros without one."""
+        if self.feedforward is None:
+            z = np.zeros(np.shape(t) + (3,))
+            return z, z.copy()
+        w = np.asarray(self.feedforward(t), float)
+        f = w[..., :3].copy()
+        f[..., self.free_axis] = 0.0
+        return f, w[..., 3:]
 
 
 def add_stabiliser(mbs, pelvis: BodyHandle, time, rotations, positions, *, stiffness: float,
@@ -100,9 +116,10 @@ def follow_stabiliser(mbs, s: Stabiliser, t: float, vertical: float = 0.0) -> No
     rm = r.as_matrix()
     mbs.SetMarkerParameter(s.frame_marker, "localHT", exu.HT(rotation=rm,
                                                              translation=[0.0, 0.0, 0.0]))
-    mbs.SetLoadParameter(s.force_load, "loadVector", (d * v).tolist())
+    f_ff, m_ff = s.ahead(t)
+    mbs.SetLoadParameter(s.force_load, "loadVector", (d * v + f_ff).tolist())
     mbs.SetLoadParameter(s.torque_load, "loadVector", (s.rotational_damping
-                                                        * np.asarray(w, float)).tolist())
+                                                        * np.asarray(w, float) + m_ff).tolist())
     s.vertical = float(vertical)
     s.reference = (p, rm)
 
@@ -125,4 +142,5 @@ def stabiliser_loads(s: Stabiliser, time, rotations, positions, velocities, angu
     theta = (r_ref.inv() * Rotation.from_matrix(np.asarray(rotations))).as_rotvec()
     torque = -(s.rotational_stiffness * r_ref.apply(theta)
                + s.rotational_damping * (np.asarray(angular_velocities) - w_ref))
-    return force, torque
+    f_ff, m_ff = s.ahead(time)
+    return force + f_ff, torque + m_ff

@@ -181,11 +181,13 @@ class FeedForward:
     the measured plates, the muscles' share by static optimisation). ``lowpass``: the cut-off
     both the motion and the plates' force are filtered at; ``blend``: the fade where a foot
     stands beside the plates (no feed-forward for the joints above it there); ``to``: which
-    controllers take it, the right leg's ``muscles`` (the source's proposal) and the torque-
-    driven ``joints``; ``gain``: the share of it they take."""
+    controllers take it, the right leg's ``muscles`` (the source's proposal), the torque-
+    driven ``joints`` and the ``stabiliser`` (the residual the motion and the plates leave on
+    the pelvis, as OpenSim's residual actuators carry it; horizontal force and torque, never
+    vertical); ``gain``: the share of it they take."""
 
     kind: Literal["none", "inverse_dynamics"] = "none"
-    to: tuple[Literal["muscles", "joints"], ...] = ("muscles", "joints")
+    to: tuple[Literal["muscles", "joints", "stabiliser"], ...] = ("muscles", "joints")
     lowpass: float = field(default=6.0, metadata=_q("Hz", positive=True))
     blend: float = field(default=0.05, metadata=_q("s", nonnegative=True))
     gain: float = field(default=1.0, metadata=_q("1", nonnegative=True))

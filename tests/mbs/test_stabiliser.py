@@ -68,3 +68,32 @@ def test_held_vertically_it_holds_the_weight():
     y = data["pelvis/position"][:, 2]
     # Sags to m·g/k = 10 kg · 9.81 / 100 N/mm = 0.98 mm (damped, so it has settled by 1 s).
     assert y[-1] == pytest.approx(-MASS * 9810.0 / K, rel=0.02)
+
+
+def test_a_feedforward_wrench_pushes_the_pelvis_and_never_vertically():
+    """Without gravity a body on its path, given a feed-forward force and torque, settles where
+    the springs balance them: F/k off its path horizontally, M/k_r turned; the feed-forward's
+    vertical part is not applied (the stabiliser is free vertically)."""
+    t = np.linspace(0.0, 2.0, 51)
+    pos, rot = np.zeros((51, 3)), np.broadcast_to(np.eye(3), (51, 3, 3))
+    body = RigidBodySpec("pelvis", MASS, inertia=np.eye(3) * 50.0)
+    mbs = exu.SystemContainer().AddSystem()
+    h = build(mbs, Parts(bodies=(body,)), gravity=(0.0, 0.0, 0.0), assemble=False)
+    s = add_stabiliser(mbs, h["pelvis"], t, rot, pos, stiffness=K, damping=C,
+                       rotational_stiffness=KR, rotational_damping=CR)
+    wrench = np.array([50.0, 30.0, -20.0, 0.0, 0.0, 2000.0])   # N, N·mm
+    s.feedforward = lambda tt: np.broadcast_to(wrench, np.shape(tt) + (6,))
+    follow_stabiliser(mbs, s, 0.0)
+    mbs.SetPreStepUserFunction(lambda mbs, tt: follow_stabiliser(mbs, s, tt) or True)
+    data = run_dynamic(mbs, solver_settings(2.0, 1e-3), h, max_halvings=0).sensor_data
+    p = data["pelvis/position"][-1, 1:]
+    assert p[0] == pytest.approx(50.0 / K, rel=0.02) and p[2] == pytest.approx(-20.0 / K, rel=0.02)
+    assert abs(p[1]) < 1e-9   # nothing vertical
+    r = data["pelvis/rotation"][-1, 1:].reshape(3, 3)
+    assert Rotation.from_matrix(r).as_rotvec()[2] == pytest.approx(2000.0 / KR, rel=0.02)
+    f, tq = stabiliser_loads(s, data["pelvis/position"][:, 0],
+                             data["pelvis/rotation"][:, 1:].reshape(-1, 3, 3),
+                             data["pelvis/position"][:, 1:], data["pelvis/velocity"][:, 1:],
+                             data["pelvis/angular_velocity"][:, 1:])
+    # At rest the springs cancel the feed-forward: the stabiliser's net load on the pelvis is 0.
+    assert np.abs(f[-1]).max() < 0.5 and np.abs(tq[-1]).max() < 50.0
