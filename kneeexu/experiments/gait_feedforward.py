@@ -9,6 +9,7 @@ the calf silent in mid stance and pulling 2.4 kN in pre-swing.
   spring and damper give at the reference angle and rate.
 - Muscles: the muscle-driven coordinates' moments (less their springs), shared among the
   muscles by static optimisation (:mod:`kneeexu.body.muscle_share`).
+- The stabiliser, if asked: the residual the motion and the plates leave on the pelvis.
 
 The inverse dynamics needs every force on a foot: where the IK's foot stands on the floor
 beside the plates (:func:`.gait_outputs.off_plate_spans`), the coordinates whose subtree holds

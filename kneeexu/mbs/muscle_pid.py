@@ -127,9 +127,8 @@ def add_muscles(mbs, paths, handles, time, lengths: dict, *, gains,
         return out
     references = Table(time, [lengths[m.name] for m in paths]).columns()
     ff = feedforward or {}
-    ahead = dict(zip([m.name for m in paths if m.name in ff],
-                     Table(time, [ff[m.name] for m in paths if m.name in ff]).columns()
-                     if any(m.name in ff for m in paths) else []))
+    given = [m.name for m in paths if m.name in ff]
+    ahead = dict(zip(given, Table(time, [ff[n] for n in given]).columns())) if given else {}
     for m, reference in zip(paths, references):
         p, i, d = (float(g) for g in gains(m))
         mp = MusclePID(m.name, [], 0.0, p, i, d, float(m.max_force),
