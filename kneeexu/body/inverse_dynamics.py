@@ -2,9 +2,9 @@
 the generalised force each joint coordinate needs (Newton–Euler over the joint's distal
 subtree). Pure numpy.
 
-The moment the parent exerts on the subtree below joint j, about the joint centre p, is the
-subtree's rate of angular momentum about p less the moments of gravity and of the external
-loads::
+The moment the parent exerts on the subtree below joint j, about the joint centre p, is what
+the subtree's bodies' accelerations need about p less the moments of gravity and of the
+external loads::
 
     M = Σ_b [(c_b − p) × m_b (a_b − g) + I_b α_b + ω_b × I_b ω_b] − Σ_ext [(r − p) × F + T]
 
@@ -16,7 +16,10 @@ share (:mod:`.muscle_share`) takes this M apart again.
 
 Accelerations are the recorded velocities differentiated after a zero-lag Butterworth low-pass;
 the ground force goes through the same filter, because filtering only one of the two makes
-spurious joint moments at impacts (Kristianslund et al. 2012, J Biomech 45:666–671).
+spurious joint moments at impacts (Kristianslund et al. 2012, J Biomech 45:666–671). The filter
+takes the force and its moment about the lab origin, r × F, not the point: a centre of
+pressure is undefined while the foot is unloaded, and a filtered force spreading into those
+frames would otherwise act at a made-up point.
 Units: mm, t, s, N; moments N·mm.
 """
 
@@ -50,7 +53,8 @@ class BodyMotion:
 @dataclass(frozen=True)
 class PointLoad:
     """An external force (K, 3) [N] on ``segment`` at ``point`` (K, 3) [mm, global], with a
-    free moment ``torque`` (K, 3) [N·mm] if given; NaN rows count as no load."""
+    free moment ``torque`` (K, 3) [N·mm] if given; a row whose force or point is NaN counts as
+    no load."""
 
     segment: str
     force: np.ndarray
@@ -83,7 +87,23 @@ def _wrenches(motion: BodyMotion, dt: float, rate: float, cutoff: float, gravity
     return motion.position + com, motion.mass * (a - np.asarray(gravity, float)), spin
 
 
-def root_residual(model: BodyModel, motions: dict, owner: dict, loads: list[PointLoad], *,
+def _filtered_loads(loads, rate: float, cutoff: float) -> list:
+    """Per load (segment, F (K, 3), r × F + T (K, 3)) filtered: the force and its moment about
+    the lab origin, zero where the load or its point is undefined."""
+    out = []
+    for ld in loads:
+        at = np.asarray(ld.point, float)
+        f = np.asarray(ld.force, float)
+        none = ~(np.all(np.isfinite(f), axis=1) & np.all(np.isfinite(at), axis=1))
+        f = np.where(none[:, None], 0.0, f)
+        m = np.cross(np.where(none[:, None], 0.0, at), f)
+        if ld.torque is not None:
+            m = m + np.nan_to_num(np.asarray(ld.torque, float))
+        out.append((ld.segment, lowpass(f, rate, cutoff), lowpass(m, rate, cutoff)))
+    return out
+
+
+def root_residual(model: BodyModel, motions: dict, loads: list[PointLoad], *,
                   rate: float, cutoff: float, gravity) -> tuple[np.ndarray, np.ndarray]:
     """The force (K, 3) [N] and moment (K, 3) [N·mm, about the root's origin] that the
     recorded motion needs on the root beyond gravity and ``loads``: zero if the loads and the
@@ -95,12 +115,9 @@ def root_residual(model: BodyModel, motions: dict, owner: dict, loads: list[Poin
         c, f, spin = _wrenches(m, dt, rate, cutoff, gravity)
         force += f
         moment += np.cross(c - p, f) + spin
-    for ld in loads:
-        f = lowpass(np.nan_to_num(ld.force), rate, cutoff)
+    for _, f, m in _filtered_loads(loads, rate, cutoff):
         force -= f
-        moment -= np.cross(np.nan_to_num(ld.point) - p, f)
-        if ld.torque is not None:
-            moment -= lowpass(np.nan_to_num(ld.torque), rate, cutoff)
+        moment -= m - np.cross(p, f)
     return force, moment
 
 
@@ -123,13 +140,10 @@ def generalised_forces(model: BodyModel, motions: dict, owner: dict, angles: dic
     names, with anything else riding on them: knee bones, skin parts); ``owner``: body name →
     the segment whose subtree it belongs to (a segment owns itself); ``angles``: coordinate →
     (K,) [rad], for the Cardan chains' axes; ``loads``: the external forces besides gravity
-    [mm/s²]."""
+    ``gravity`` [mm/s²]."""
     dt = 1.0 / rate
     terms = {name: _wrenches(m, dt, rate, cutoff, gravity) for name, m in motions.items()}
-    filtered = [(ld.segment, lowpass(np.nan_to_num(ld.force), rate, cutoff),
-                 np.nan_to_num(ld.point),
-                 lowpass(np.nan_to_num(ld.torque), rate, cutoff) if ld.torque is not None
-                 else 0.0) for ld in loads]
+    filtered = _filtered_loads(loads, rate, cutoff)
     out, frames = {}, {}
     for j in model.joints:
         coords = joint_coordinates(j)
@@ -147,9 +161,9 @@ def generalised_forces(model: BodyModel, motions: dict, owner: dict, angles: dic
         for name, (c, f, spin) in terms.items():
             if owner.get(name, name) in below:
                 moment += np.cross(c - p, f) + spin
-        for seg, force, at, free in filtered:
-            if seg in below:
-                moment -= np.cross(at - p, force) + free
+        for seg, force, about_origin in filtered:
+            if seg in below:   # (r − p) × F = r × F − p × F
+                moment -= about_origin - np.cross(p, force)
         local = np.broadcast_to(np.eye(3), rp.shape)
         axes = []
         for name, axis in coords:

@@ -150,6 +150,14 @@ def _merged(spans, gap: float) -> list[tuple[float, float]]:
     return out
 
 
+def _unrecorded(time, plates_vertical) -> list[tuple[float, float]]:
+    """The spans [s] outside the plates' record (NaN): nothing there says what a foot
+    carried."""
+    gone = ~np.isfinite(np.asarray(plates_vertical, float))
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], gone.astype(int), [0]])))
+    return [(float(time[a]), float(time[b - 1])) for a, b in zip(edges[::2], edges[1::2])]
+
+
 def _fade(time, spans, blend: float) -> np.ndarray:
     """1 outside ``spans``, 0 inside, linear over ``blend`` [s] on either side."""
     w = np.ones(len(time))
@@ -182,7 +190,8 @@ def feedforward(model, parts, attached, ik, measured, cfg, *, passive: dict, mus
         seg = _foot_segment(model, side)
         loads.append(PointLoad(seg, plates.force[side], plates.cop[side]))
         ik_v = (np.interp(t, *floor[side]) if side in floor else np.zeros(len(t)))
-        spans[side] = _merged(off_plate_spans(t, plates.force[side][:, 1], ik_v), MIN_SWING)
+        spans[side] = _merged(off_plate_spans(t, plates.force[side][:, 1], ik_v)
+                              + _unrecorded(t, plates.force[side][:, 1]), MIN_SWING)
     angles = {n: np.asarray(v, float) for n, v in ik.coordinates.items()}
     moments, frames = generalised_forces(model, motions, owner, angles, loads, rate=rate,
                                          cutoff=cfg.lowpass, gravity=gravity)
@@ -214,11 +223,24 @@ def feedforward(model, parts, attached, ik, measured, cfg, *, passive: dict, mus
         arms = moment_arms(muscle_paths, poses, owner, frames, [c[:3] for c in coords])
         need = np.column_stack([active(c[3]) for c in coords])
         f, left = share(arms, need, [m.max_force for m in muscle_paths])
-        # A muscle crossing a foot beside the plates: the same fade as its coordinates.
+        # Every muscle takes the least fade of the coordinates they share (one leg's).
         w = np.min(np.column_stack([weight[c[3]] for c in coords]), axis=1)
-        forces = {m.name: f[:, i] * w for i, m in enumerate(muscle_paths)}
+        f = f * w[:, None]
+        forces = {m.name: f[:, i] for i, m in enumerate(muscle_paths)}
         unmet = {c[3]: left[:, i] for i, c in enumerate(coords)}
-    force, moment = root_residual(model, motions, owner, loads, rate=rate, cutoff=cfg.lowpass,
+        if "muscles" in cfg.to:
+            # The muscles also cross torque-driven joints (the subtalar and toe joints): those
+            # get what the fed-forward muscles do not already make there.
+            crossed = []
+            for j in model.joints:
+                for k, (name, _) in enumerate(joint_coordinates(j)):
+                    if name in torques:
+                        crossed.append((j.name, k, model.subtree(j.child), name))
+            extra = moment_arms(muscle_paths, poses, owner, frames, [c[:3] for c in crossed])
+            made = np.einsum("kcm,km->kc", extra, f)
+            for i, c in enumerate(crossed):
+                torques[c[3]] = torques[c[3]] - made[:, i]
+    force, moment = root_residual(model, motions, loads, rate=rate, cutoff=cfg.lowpass,
                                   gravity=gravity)
     everywhere = np.ones(len(t))
     for s in spans.values():
@@ -246,9 +268,9 @@ def write_feedforward(run_dir, ff: FeedForward, body_mass: float) -> dict:
             if name in ff.moments:
                 groups[name] = {"inverse dynamics": (
                     ff.time, from_internal(ff.moments[name], "N*m") / kg),
-                    "applied share": (ff.time, from_internal(
+                    "where fed forward": (ff.time, from_internal(
                         ff.moments[name] * ff.weight[name], "N*m") / kg)}
     paths["inverse_dynamics_png"] = plots.panels(
         run_dir / "inverse_dynamics.png", groups, xlabel="time [s]", ylabel="moment [N·m/kg]",
-        title="inverse-dynamics moments (IK motion, plates), and the share fed forward")
+        title="inverse-dynamics moments (IK motion, plates), and where they are fed forward")
     return paths

@@ -183,8 +183,8 @@ class FeedForward:
     stands beside the plates (no feed-forward for the joints above it there); ``to``: which
     controllers take it, the right leg's ``muscles`` (the source's proposal), the torque-
     driven ``joints`` and the ``stabiliser`` (the residual the motion and the plates leave on
-    the pelvis, as OpenSim's residual actuators carry it; horizontal force and torque, never
-    vertical); ``gain``: the share of it they take."""
+    the pelvis, as OpenSim's residual actuators carry it: its torque and its horizontal force,
+    no vertical force); ``gain``: the share of it they take."""
 
     kind: Literal["none", "inverse_dynamics"] = "none"
     to: tuple[Literal["muscles", "joints", "stabiliser"], ...] = ("muscles", "joints")

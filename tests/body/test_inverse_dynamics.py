@@ -51,6 +51,27 @@ def test_a_swinging_pendulum_needs_its_inertia_and_gravity_torque():
     np.testing.assert_allclose(frames["hinge"][1][0], np.tile([0, 0, 1.0], (k, 1)))
 
 
+def test_a_foot_lifting_off_leaves_no_moment_where_its_centre_of_pressure_is_undefined():
+    """A force straight below a joint 2 m from the lab origin has no moment about it; when the
+    foot lifts off, the plates' centre of pressure becomes NaN while the filtered force still
+    runs down. Filtering the force and its moment alike, the joint feels nothing then either
+    (a point taken as 0 would give the force a 2 m lever)."""
+    model = _pendulum_model(1e-12, 0.0, 1e-12)
+    rate, k = 1000.0, 2000
+    t = np.arange(k) / rate
+    still = BodyMotion(1.0, np.zeros(3), np.eye(3), np.broadcast_to(np.eye(3), (k, 3, 3)),
+                       np.tile([2000.0, 0.0, 0.0], (k, 1)), np.zeros((k, 3)), np.zeros((k, 3)))
+    rod = BodyMotion(1e-12, np.zeros(3), np.eye(3) * 1e-12, still.rotation, still.position,
+                     np.zeros((k, 3)), np.zeros((k, 3)))
+    on = t < 1.0
+    force = np.where(on[:, None], [0.0, 700.0, 0.0], 0.0)
+    point = np.where(on[:, None], [2000.0, -500.0, 0.0], np.nan)   # NaN once unloaded
+    tau, _ = generalised_forces(model, {"base": still, "rod": rod}, {}, {"hinge": np.zeros(k)},
+                                [PointLoad("rod", force, point)], rate=rate, cutoff=6.0,
+                                gravity=G)
+    assert np.abs(tau["hinge"]).max() < 1e-3   # N·mm
+
+
 @pytest.fixture(scope="module")
 def body():
     return describe_body(Body(knees=Knees(right="hinge", left="spherical")))
@@ -129,10 +150,10 @@ def test_a_body_at_rest_on_its_weight_under_its_centre_of_mass_leaves_no_residua
     floor = com.copy()
     floor[:, 1] = 0.0
     load = PointLoad("rear_foot_r", np.tile([0.0, -mass * GRAVITY, 0.0], (k, 1)), floor)
-    force, moment = root_residual(body, motions, {}, [load], rate=100.0, cutoff=6.0, gravity=G)
+    force, moment = root_residual(body, motions, [load], rate=100.0, cutoff=6.0, gravity=G)
     assert np.abs(force).max() < 1e-6
     assert np.abs(moment).max() < 1e-6
     # Without the floor the root needs the whole weight, up, and its moment about the root.
-    force, moment = root_residual(body, motions, {}, [], rate=100.0, cutoff=6.0, gravity=G)
+    force, moment = root_residual(body, motions, [], rate=100.0, cutoff=6.0, gravity=G)
     np.testing.assert_allclose(force, np.tile([0.0, -mass * GRAVITY, 0.0], (k, 1)), atol=1e-9)
     np.testing.assert_allclose(moment, np.cross(com - poses["pelvis"][1], force), atol=1e-6)

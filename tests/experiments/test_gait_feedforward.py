@@ -9,7 +9,8 @@ from kneeexu.body import describe_body
 from kneeexu.body.knee_part import attach_knee
 from kneeexu.body.parts import body_parts
 from kneeexu.errors import InputError
-from kneeexu.experiments.gait_feedforward import _fade, _merged, feedforward, owners
+from kneeexu.experiments.gait_feedforward import (_fade, _merged, _unrecorded, feedforward,
+                                                  owners)
 from kneeexu.experiments.scenario_runs import gait_fd as gait_fd_run
 from kneeexu.knee import describe_knee
 from kneeexu.paths import PROJECT_ROOT
@@ -30,6 +31,13 @@ def test_stretches_of_one_stance_closer_than_a_swing_are_one():
     assert _merged([(0.26, 0.56), (0.81, 0.88), (2.34, 2.57)], 0.3) == [(0.26, 0.88),
                                                                          (2.34, 2.57)]
     assert _merged([(0.8, 0.9), (0.0, 0.35)], 0.3) == [(0.0, 0.35), (0.8, 0.9)]
+
+
+def test_outside_the_plates_record_nothing_is_known():
+    t = np.round(np.arange(10) * 0.1, 10)
+    v = np.array([np.nan, np.nan, 5.0, 700.0, 700.0, 0.0, 0.0, np.nan, np.nan, np.nan])
+    assert _unrecorded(t, v) == [(0.0, 0.1), (0.7, 0.9)]
+    assert _unrecorded(t, np.zeros(10)) == []
 
 
 def test_without_plates_the_feedforward_is_refused_naming_the_key(tmp_path):
