@@ -192,8 +192,7 @@ def run(model, ik, cfg, *, knee=None, solver=None, progress=print,
     if ahead is not None and "stabiliser" in cfg.feedforward.to:
         stab.feedforward = CubicSpline(t, np.column_stack(
             [ahead.residual_force, ahead.residual_moment]) * ahead.residual_weight[:, None],
-            axis=0)
-        follow_stabiliser(mbs, stab, 0.0)
+            axis=0)   # set on the stabiliser by restart(), before every attempt
     assemble_system(mbs, handles)
     if compiled_muscles:
         attach_muscle_laws(mbs, muscles)

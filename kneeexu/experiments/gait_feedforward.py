@@ -33,6 +33,7 @@ from ..errors import InputError
 from ..io.grf import resampled
 from ..io.mot import Table, write_mot
 from ..units import from_internal
+from ..virtual_lab.gaps import true_runs
 from .gait_outputs import SAGITTAL, ik_floor_forces, off_plate_spans
 
 # Two stretches of one foot on the floor beside the plates closer than this are one stance: a
@@ -154,8 +155,18 @@ def _unrecorded(time, plates_vertical) -> list[tuple[float, float]]:
     """The spans [s] outside the plates' record (NaN): nothing there says what a foot
     carried."""
     gone = ~np.isfinite(np.asarray(plates_vertical, float))
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], gone.astype(int), [0]])))
-    return [(float(time[a]), float(time[b - 1])) for a, b in zip(edges[::2], edges[1::2])]
+    return [(float(time[a]), float(time[b])) for a, b in true_runs(gone)]
+
+
+def _rows(model, keep) -> list[tuple[str, int, set, str]]:
+    """(joint, index in its chain, the joint's subtree, coordinate) of every coordinate that
+    ``keep(coordinate, subtree)`` selects, parent joints first."""
+    rows = []
+    for j in model.joints:
+        below = model.subtree(j.child)
+        rows += [(j.name, k, below, name) for k, (name, _) in enumerate(joint_coordinates(j))
+                 if keep(name, below)]
+    return rows
 
 
 def _fade(time, spans, blend: float) -> np.ndarray:
@@ -183,11 +194,9 @@ def feedforward(model, parts, attached, ik, measured, cfg, *, passive: dict, mus
     owner = owners(model, parts, attached)
     plates = resampled(measured, t)
     floor = ik_floor_forces(ik)
+    feet = {side: _foot_segment(model, side) for side in ("r", "l") if side in plates.force}
     loads, spans = [], {}
-    for side in ("r", "l"):
-        if side not in plates.force:
-            continue
-        seg = _foot_segment(model, side)
+    for side, seg in feet.items():
         loads.append(PointLoad(seg, plates.force[side], plates.cop[side]))
         ik_v = (np.interp(t, *floor[side]) if side in floor else np.zeros(len(t)))
         spans[side] = _merged(off_plate_spans(t, plates.force[side][:, 1], ik_v)
@@ -200,7 +209,7 @@ def feedforward(model, parts, attached, ik, measured, cfg, *, passive: dict, mus
         below = model.subtree(j.child)
         w = np.ones(len(t))
         for side, s in spans.items():
-            if _foot_segment(model, side) in below:
+            if feet[side] in below:
                 w = np.minimum(w, _fade(t, s, cfg.blend))
         for name, _ in joint_coordinates(j):
             weight[name] = w
@@ -214,11 +223,7 @@ def feedforward(model, parts, attached, ik, measured, cfg, *, passive: dict, mus
                if n in angles and n not in muscle_coordinates}
     forces, unmet = {}, {}
     if muscle_paths:
-        coords = []
-        for j in model.joints:
-            for k, (name, _) in enumerate(joint_coordinates(j)):
-                if name in muscle_coordinates:
-                    coords.append((j.name, k, model.subtree(j.child), name))
+        coords = _rows(model, lambda name, below: name in muscle_coordinates)
         poses = {n: (m.rotation, m.position) for n, m in motions.items()}
         arms = moment_arms(muscle_paths, poses, owner, frames, [c[:3] for c in coords])
         need = np.column_stack([active(c[3]) for c in coords])
@@ -231,11 +236,11 @@ def feedforward(model, parts, attached, ik, measured, cfg, *, passive: dict, mus
         if "muscles" in cfg.to:
             # The muscles also cross torque-driven joints (the subtalar and toe joints): those
             # get what the fed-forward muscles do not already make there.
-            crossed = []
-            for j in model.joints:
-                for k, (name, _) in enumerate(joint_coordinates(j)):
-                    if name in torques:
-                        crossed.append((j.name, k, model.subtree(j.child), name))
+            def crosses(below):   # some muscle has points on both sides of the joint
+                return any(len({owner.get(s, s) in below for s in m.segments}) == 2
+                           for m in muscle_paths)
+
+            crossed = _rows(model, lambda name, below: name in torques and crosses(below))
             extra = moment_arms(muscle_paths, poses, owner, frames, [c[:3] for c in crossed])
             made = np.einsum("kcm,km->kc", extra, f)
             for i, c in enumerate(crossed):
